@@ -13,6 +13,8 @@ Online API — one localizer per drive::
     loc = ArcLengthLocalizer(lane_lat, lane_lon, LocalizerConfig(batch_size=10))
     loc.feed_gps(t, lat, lon, valid)          # GPS receiver output
     loc.feed_can(t, YAW_RATE, 3.2)            # one CAN frame, CAN units
+    out = loc.feed_can_frames(ts, codes, vs)  # many frames at once (codes: SIGNAL_CODES),
+                                              # same result; out: FrameEstimates per frame
     loc.mm_x, loc.mm_y, loc.dr_x, loc.dr_y    # plain attributes [m], NaN before the outage
     loc.estimate()                            # Estimate named tuple, incl. lat/lon
 
@@ -45,7 +47,7 @@ from localizer.arc_length_matcher import ArcLengthMatcher, circle_line_roots
 from localizer.config import BETWEEN_BATCHES_MODES, HEADING_SOURCES, LocalizerConfig
 from localizer.dead_reckoning import DeadReckoner
 from localizer.errors import LocalizationError
-from localizer.estimate import Estimate
+from localizer.estimate import Estimate, FrameEstimates
 from localizer.heading_profile import MapHeadingProfile, MapTurn
 from localizer.heading_profile_localizer import HeadingProfileLocalizer, TurnFix, align_turn
 from localizer.kinematics import advance_arc, wrap_heading, yaw_rate_from_steering
@@ -55,6 +57,7 @@ from localizer.signals import (
     ALL_SIGNALS,
     KPH_PER_MPS,
     RAD_PER_DEG,
+    SIGNAL_CODES,
     STEERING_WHEEL_ANGLE,
     STEERING_WHEEL_RATE,
     VEHICLE_SPEED,
@@ -75,6 +78,7 @@ __all__ = [
     "PHASE_OUTAGE",
     "PHASE_WAITING_FOR_GPS",
     "RAD_PER_DEG",
+    "SIGNAL_CODES",
     "STEERING_WHEEL_ANGLE",
     "STEERING_WHEEL_RATE",
     "VEHICLE_SPEED",
@@ -84,6 +88,7 @@ __all__ = [
     "CanFrame",
     "DeadReckoner",
     "Estimate",
+    "FrameEstimates",
     "GpsFix",
     "HeadingProfileLocalizer",
     "LocalizationError",

@@ -20,6 +20,11 @@ batch began (the DR re-initialized at p_i, same heading); at the batch's last fr
 length s_i (DR distance over the batch) moves p along the map (:class:`ArcLengthMatcher`) and the
 estimate becomes p_{i+1}. Past the map's end the matched estimate is the last vertex plus the DR
 displacement since the end was reached, and ``end_of_map`` is True.
+
+Blocks of frames (:meth:`ArcLengthLocalizer.feed_can_frames`) give exactly what feeding them one
+by one gives. Before the outage the arrays are only copied and folded into the held values when
+needed; in the outage the dead reckoning is vectorized (:mod:`localizer.frame_block`) and only
+the batch ends run in Python.
 """
 
 from __future__ import annotations
@@ -34,10 +39,16 @@ from localizer.arc_length_matcher import ArcLengthMatcher
 from localizer.config import LocalizerConfig
 from localizer.dead_reckoning import DeadReckoner
 from localizer.errors import LocalizationError
-from localizer.estimate import Estimate
+from localizer.estimate import Estimate, FrameEstimates
+from localizer.frame_block import (
+    accepted_frames,
+    apply_block,
+    codes_are_valid,
+    dead_reckon_block,
+)
 from localizer.kinematics import wrap_heading
 from localizer.polyline import segment_heading
-from localizer.signals import ALL_SIGNALS, CanFrame, GpsFix
+from localizer.signals import ALL_SIGNALS, SIGNAL_CODES, CanFrame, GpsFix
 from localizer.tangent_plane import TangentPlane
 
 PHASE_WAITING_FOR_GPS = "waiting_for_gps"
@@ -51,6 +62,22 @@ _EXTRA_FIX_HISTORY = 64  # fixes kept beyond heading_fix_span, for the coinciden
 _NAN = math.nan
 _INF = math.inf
 _KNOWN_SIGNALS = frozenset(ALL_SIGNALS)
+# GPS phase of feed_can_frames: stored frames are folded into the held values once this many
+# have accumulated (bounded memory; ~10 s of the paper's frame rate).
+_MAX_STORED_FRAMES = 4096
+_N_SIGNALS = len(ALL_SIGNALS)
+_EMPTY = np.empty(0)
+_F64 = np.dtype(np.float64)
+_new_tuple = tuple.__new__  # a NamedTuple without its Python-level __new__
+# feed_can_frames falls back to a loop over feed_can for subclasses that override any of these.
+_BLOCK_METHODS = (
+    "feed_can",
+    "feed_gps",
+    "_feed_can_before_outage",
+    "_begin_outage",
+    "_close_batch",
+    "_start_batch_at",
+)
 
 
 class ArcLengthLocalizer:
@@ -71,6 +98,9 @@ class ArcLengthLocalizer:
     ``outage_detected_t`` [s], ``batch_count``, and the counters ``out_of_order_count``,
     ``invalid_count`` (CAN frames ignored), ``ignored_fix_count`` (non-finite or not newer
     fixes before the outage), ``fixes_after_outage_count``.
+
+    Frames come one at a time (:meth:`feed_can`) or as arrays (:meth:`feed_can_frames`,
+    vectorized, same result); the two can be mixed freely.
     """
 
     def __init__(
@@ -128,6 +158,15 @@ class ArcLengthLocalizer:
         self._pending: list[tuple[float, str, float]] = []
         self._gps_phase_out_of_order = 0
         self._gps_phase_invalid = 0
+        # feed_can_frames before the outage copies its frames here (in arrival order); they are
+        # folded into the counters, held values and pending frames above when needed
+        # (:meth:`_fold_stored_frames`). Buffers allocated on first use.
+        self._stored_count = 0
+        self._stored_t = self._stored_code = self._stored_value = _EMPTY
+        cls = type(self)
+        self._blocks_vectorized = all(
+            getattr(cls, name) is getattr(ArcLengthLocalizer, name) for name in _BLOCK_METHODS
+        )
 
         # Outage phase: batch bookkeeping.
         self._in_outage = False
@@ -177,6 +216,9 @@ class ArcLengthLocalizer:
         ):
             self.ignored_fix_count += 1
             return
+        if self._stored_count and not self._fixes:
+            # Frames before the first fix are held whatever their time: fold them now.
+            self._fold_stored_frames()
         self._fixes.append((float(t), float(lat), float(lon)))
         self._last_fix_t = self.last_fix_t = float(t)
         if len(self._fixes) >= 2:
@@ -193,6 +235,63 @@ class ArcLengthLocalizer:
                 held[name] = value
                 keep += 1
             del pending[:keep]
+
+    def feed_can_frames(self, t: np.ndarray, code: np.ndarray, value: np.ndarray) -> FrameEstimates:
+        """Many CAN frames in arrival order: times [s], signal codes (index into
+        :data:`ALL_SIGNALS`, see :data:`SIGNAL_CODES`), values in CAN units. Same effect and
+        outputs as feeding them one by one with :meth:`feed_can`, but vectorized (numpy).
+
+        :return: the attributes ``t``, ``dr_x``, ``dr_y``, ``mm_x``, ``mm_y``, ``end_of_map``
+            right after each frame.
+        :raises ValueError: for arrays that are not 1-D of equal length, and for an unknown
+            signal code, where :meth:`feed_can` would raise for an unknown name (after the
+            frames before it took effect).
+        """
+        if type(t) is not np.ndarray or t.dtype is not _F64:  # asarray costs ~0.2 µs
+            t = np.asarray(t, dtype=_F64)
+        if type(value) is not np.ndarray or value.dtype is not _F64:
+            value = np.asarray(value, dtype=_F64)
+        code = np.asarray(code)
+        if code.dtype.kind not in "iu":
+            code = _as_codes(code)
+        if t.ndim != 1 or value.shape != t.shape or code.shape != t.shape:
+            raise ValueError("feed_can_frames: t, code and value must be 1-D of equal length")
+        if not self._blocks_vectorized:
+            return self._feed_frames_one_by_one(t, code, value)
+        n = len(t)
+        if n == 0:
+            return self._no_frames()
+        if self._in_outage:
+            return self._feed_outage_frames(t, code, value, True)
+        if not codes_are_valid(code):  # feed_can raises at the first unknown one
+            return self._feed_frames_one_by_one(t, code, value)
+        # Before the outage: the state's time after each frame is the running maximum of the
+        # frames with a finite value (those older than the last accepted one do not raise it,
+        # NaN times are skipped by fmax), never below the current time.
+        finite = np.isfinite(value)
+        if np.count_nonzero(finite) == n:
+            t_out = np.fmax.accumulate(t)
+        else:
+            t_out = np.fmax.accumulate(np.where(finite, t, _NAN))
+        t_now = self.t
+        if not t_out[0] >= t_now:
+            np.fmax(t_out, t_now, out=t_out)
+        t_last = float(t_out[-1])
+        # No frame passes the timeout if even the latest does not (rounding is monotone).
+        if t_last - self._last_fix_t > self._gps_timeout_s:
+            return self._feed_frames_with_timeout(t, code, value, t_out)
+        k = self._stored_count
+        end = k + n
+        if end <= len(self._stored_t):
+            self._stored_t[k:end] = t
+            self._stored_code[k:end] = code
+            self._stored_value[k:end] = value
+            self._stored_count = end
+        else:
+            self._store(t, code, value)
+        self.t = t_last
+        nan, false = _constant_columns(n)
+        return _new_tuple(FrameEstimates, (t_out, nan, nan, nan, nan, false))
 
     def feed(self, frame: CanFrame | GpsFix) -> None:
         """Dispatch a :class:`CanFrame` or a :class:`GpsFix`."""
@@ -215,12 +314,16 @@ class ArcLengthLocalizer:
     @property
     def out_of_order_count(self) -> int:
         """CAN frames ignored because older than a frame already used."""
+        if self._stored_count:
+            self._fold_stored_frames()
         dr = self.dead_reckoner
         return self._gps_phase_out_of_order + (dr.out_of_order_count if dr else 0)
 
     @property
     def invalid_count(self) -> int:
         """CAN frames ignored because of a non-finite value or timestamp."""
+        if self._stored_count:
+            self._fold_stored_frames()
         dr = self.dead_reckoner
         return self._gps_phase_invalid + (dr.invalid_count if dr else 0)
 
@@ -245,6 +348,8 @@ class ArcLengthLocalizer:
     # ------------------------------------------------------------------ internals
 
     def _feed_can_before_outage(self, t: float, signal: str, value: float) -> None:
+        if self._stored_count:  # frames of feed_can_frames come first
+            self._fold_stored_frames()
         if signal not in _KNOWN_SIGNALS:
             raise ValueError(f"unknown CAN signal {signal!r}")
         if not t >= self._last_can_t:
@@ -269,6 +374,8 @@ class ArcLengthLocalizer:
             self._pending.append((t, signal, value))
 
     def _begin_outage(self, t_detected: float) -> None:
+        if self._stored_count:
+            self._fold_stored_frames()
         if len(self._fixes) < 2:
             raise LocalizationError(
                 f"GPS outage detected at t={t_detected} s after {len(self._fixes)} valid "
@@ -316,6 +423,12 @@ class ArcLengthLocalizer:
         pending = self._pending
         self._pending = []
         self._held_at_fix = {}
+        self._stored_t = self._stored_code = self._stored_value = _EMPTY
+        if self._blocks_vectorized and len(pending) > 1:
+            t, names, values = zip(*pending, strict=True)
+            codes = np.array([SIGNAL_CODES[name] for name in names], dtype=np.int8)
+            self._feed_outage_frames(np.array(t), codes, np.array(values), False)
+            return
         for t, name, value in pending:
             self.feed_can(t, name, value)
 
@@ -365,3 +478,290 @@ class ArcLengthLocalizer:
         self.dr_y = dr.y
         self.mm_x = dr.x + self._offset_x
         self.mm_y = dr.y + self._offset_y
+
+    # ------------------------------------------------------------------ blocks of frames
+
+    def _no_frames(self) -> FrameEstimates:
+        empty = np.empty(0)
+        return FrameEstimates(empty, empty, empty, empty, empty, np.empty(0, dtype=bool))
+
+    def _feed_frames_one_by_one(
+        self, t: np.ndarray, code: np.ndarray, value: np.ndarray, outputs: bool = True
+    ) -> FrameEstimates | None:
+        """feed_can per frame, recording the outputs: subclasses, the along-map estimate and the
+        rare cases the vectorized path does not cover."""
+        feed_can = self.feed_can
+        names = [
+            ALL_SIGNALS[c] if 0 <= c < _N_SIGNALS else f"signal code {c}" for c in code.tolist()
+        ]
+        if not outputs:
+            for frame in zip(t.tolist(), names, value.tolist(), strict=True):
+                feed_can(*frame)
+            return None
+        rows = []
+        for frame in zip(t.tolist(), names, value.tolist(), strict=True):
+            feed_can(*frame)
+            rows.append((self.t, self.dr_x, self.dr_y, self.mm_x, self.mm_y, self.end_of_map))
+        if not rows:
+            return self._no_frames()
+        a = np.array(rows, dtype=np.float64)
+        return FrameEstimates(a[:, 0], a[:, 1], a[:, 2], a[:, 3], a[:, 4], a[:, 5] != 0.0)
+
+    def _store(self, t: np.ndarray, code: np.ndarray, value: np.ndarray) -> None:
+        """Keep (a copy of) frames received before the outage, no timeout among them."""
+        k = self._stored_count
+        n = len(t)
+        if k + n > _MAX_STORED_FRAMES:
+            if k:
+                self._fold_stored_frames()
+            if n > _MAX_STORED_FRAMES:
+                self._fold(t, code, value)
+                return
+            k = 0
+        if not len(self._stored_t):
+            self._stored_t = np.empty(_MAX_STORED_FRAMES)
+            self._stored_code = np.empty(_MAX_STORED_FRAMES, dtype=np.int8)
+            self._stored_value = np.empty(_MAX_STORED_FRAMES)
+        end = k + n
+        self._stored_t[k:end] = t
+        self._stored_code[k:end] = code  # valid codes: int8 holds them
+        self._stored_value[k:end] = value
+        self._stored_count = end
+
+    def _fold_stored_frames(self) -> None:
+        """Apply the stored frames (see :meth:`_fold`) and empty the store."""
+        k = self._stored_count
+        self._stored_count = 0
+        self._fold(self._stored_t[:k], self._stored_code[:k], self._stored_value[:k])
+
+    def _fold(self, t: np.ndarray, code: np.ndarray, value: np.ndarray) -> None:
+        """Apply frames received before the outage as :meth:`_feed_can_before_outage` would
+        have, one by one: counters, the last accepted time, the values held at the last fix and
+        the frames after it. Valid at any moment, since which fix a frame belongs to depends
+        only on the last fix time now (accepted frames arrive in time order) — except before the
+        first fix, when every frame is held: :meth:`feed_gps` folds at the first fix."""
+        accepted, t_after, out_of_order = accepted_frames(t, value, self._last_can_t)
+        t_acc = t[accepted]
+        n_acc = len(t_acc)
+        self._gps_phase_out_of_order += out_of_order
+        self._gps_phase_invalid += len(t) - n_acc - out_of_order
+        if n_acc == 0:
+            return
+        self._last_can_t = float(t_after[-1])
+        code_acc = code[accepted]
+        value_acc = value[accepted]
+        # Accepted frames up to the last fix are the held values, the later ones are pending.
+        n_held = int(np.searchsorted(t_acc, self._last_fix_t, side="right"))
+        if n_held:
+            held_codes = code_acc[:n_held]
+            found = []
+            for c in range(_N_SIGNALS):
+                at = np.flatnonzero(held_codes == c)
+                if len(at):
+                    found.append((int(at[0]), c, float(value_acc[at[-1]])))
+            held = self._held_at_fix
+            for _first, c, last_value in sorted(found):  # new names in order of appearance
+                held[ALL_SIGNALS[c]] = last_value
+        if n_held < n_acc:
+            self._pending.extend(
+                zip(
+                    t_acc[n_held:].tolist(),
+                    [ALL_SIGNALS[c] for c in code_acc[n_held:].tolist()],
+                    value_acc[n_held:].tolist(),
+                    strict=True,
+                )
+            )
+
+    def _feed_frames_with_timeout(
+        self, t: np.ndarray, code: np.ndarray, value: np.ndarray, t_out: np.ndarray
+    ) -> FrameEstimates:
+        """Before the outage, a block in which the GPS timeout may fire: the frames before the
+        first accepted frame past the timeout as usual, the outage from that frame on."""
+        if self._stored_count:
+            self._fold_stored_frames()
+        accepted, _t_after, _ooo = accepted_frames(t, value, self._last_can_t)
+        late = (t - self._last_fix_t > self._gps_timeout_s) & accepted
+        n = len(t)
+        j = int(np.argmax(late)) if late.any() else n
+        if j:
+            self._store(t[:j], code[:j], value[:j])
+            self.t = float(t_out[j - 1])
+        if j == n:
+            nan, false = _constant_columns(n)
+            return FrameEstimates(t_out, nan, nan, nan, nan, false)
+        self._begin_outage(float(t[j]))
+        rest = self._feed_outage_frames(t[j:], code[j:], value[j:], True)
+        if j == 0:
+            return rest
+        nan, false = _constant_columns(j)
+        return FrameEstimates(
+            np.concatenate((t_out[:j], rest.t)),
+            np.concatenate((nan, rest.dr_x)),
+            np.concatenate((nan, rest.dr_y)),
+            np.concatenate((nan, rest.mm_x)),
+            np.concatenate((nan, rest.mm_y)),
+            np.concatenate((false, rest.end_of_map)),
+        )
+
+    def _feed_outage_frames(
+        self, t: np.ndarray, code: np.ndarray, value: np.ndarray, outputs: bool
+    ) -> FrameEstimates | None:
+        """The outage part of :meth:`feed_can_frames` (``outputs``: build the per-frame ones).
+
+        Vectorized dead reckoning (:mod:`localizer.frame_block`), a Python loop over the batch
+        ends only. Falls back to feed_can per frame where the two could differ: the along-map
+        estimate, unknown codes, an infinite time, a non-finite state, or attributes out of
+        step with the dead reckoner (after an exception inside feed_can)."""
+        dr = self.dead_reckoner
+        if (
+            self._estimate_along_map
+            or not codes_are_valid(code)
+            or not (self.t == dr.t and self.dr_x == dr.x and self.dr_y == dr.y)
+        ):
+            return self._feed_frames_one_by_one(t, code, value, outputs)
+        # inf - inf or an overflow only arise where the block goes to feed_can after all.
+        with np.errstate(all="ignore"):
+            return self._feed_outage_block(t, code, value, outputs)
+
+    def _feed_outage_block(
+        self, t: np.ndarray, code: np.ndarray, value: np.ndarray, outputs: bool
+    ) -> FrameEstimates | None:
+        """:meth:`_feed_outage_frames` once the fallbacks decidable up front are excluded."""
+        dr = self.dead_reckoner
+        n = len(t)
+        dt = np.empty(n)
+        dt[0] = t[0] - dr.t
+        np.subtract(t[1:], t[:-1], out=dt[1:])
+        if np.count_nonzero(dt >= 0.0) == n and np.count_nonzero(np.isfinite(value)) == n:
+            # The usual block: every frame accepted (times in order, values finite).
+            index = None
+            n_acc = n
+            out_of_order = 0
+            code_acc = code
+            block = dead_reckon_block(dr, t, code, value, dt)
+        else:
+            accepted, t_after, out_of_order = accepted_frames(t, value, dr.t)
+            if t_after[-1] == _INF:  # feed's dt = inf - inf is NaN: rare, leave it to feed
+                return self._feed_frames_one_by_one(t, code, value, outputs)
+            index = accepted.nonzero()[0]
+            n_acc = len(index)
+            code_acc = code[index]
+            block = dead_reckon_block(dr, t[index], code_acc, value[index]) if n_acc else None
+        if n_acc == 0:
+            dr.out_of_order_count += out_of_order
+            dr.invalid_count += n - out_of_order
+            if not outputs:
+                return None
+            return FrameEstimates(
+                t_after,
+                np.full(n, self.dr_x),
+                np.full(n, self.dr_y),
+                np.full(n, self.mm_x),
+                np.full(n, self.mm_y),
+                np.full(n, self.end_of_map),
+            )
+        if not block.is_finite():
+            return self._feed_frames_one_by_one(t, code, value, outputs)
+        apply_block(dr, block, out_of_order, n - n_acc - out_of_order)
+
+        # Batch ends: every batch_size-th accepted clock-signal frame, counting on from the
+        # samples of the current batch.
+        size = self._batch_size
+        clock = np.flatnonzero(code_acc == SIGNAL_CODES[self._clock_signal])
+        samples = self._samples
+        ends = clock[size - samples - 1 :: size]
+        self._samples = (samples + len(clock)) % size
+        offset_x = self._offset_x
+        offset_y = self._offset_y
+        end_of_map = self.end_of_map
+        if len(ends):
+            matcher = self.matcher
+            d0 = self._batch_d0
+            after = ends + 1  # entry k of the block arrays: after the k-th accepted frame
+            offsets_x = [offset_x]
+            offsets_y = [offset_y]
+            past_end = [end_of_map]
+            for d, x, y in zip(
+                block.distance_m[after].tolist(),
+                block.x[after].tolist(),
+                block.y[after].tolist(),
+                strict=True,
+            ):
+                was_past_end = matcher.end_of_map
+                px, py = matcher.advance(d - d0)
+                if not was_past_end:  # past the end the offset stays (DR from the last vertex)
+                    offset_x = px - x
+                    offset_y = py - y
+                d0 = d
+                end_of_map = end_of_map or matcher.end_of_map
+                offsets_x.append(offset_x)
+                offsets_y.append(offset_y)
+                past_end.append(end_of_map)
+            self._batch_d0 = d0
+            self._offset_x = offset_x
+            self._offset_y = offset_y
+            self.batch_count += len(ends)
+            self.end_of_map = end_of_map
+        x = dr.x
+        y = dr.y
+        self.t = dr.t
+        self.dr_x = x
+        self.dr_y = y
+        self.mm_x = x + offset_x
+        self.mm_y = y + offset_y
+        if not outputs:
+            return None
+        # The outputs after a frame are the DR state after it (plus the batch's offset): a frame
+        # that does not move the state leaves them as they were.
+        if index is None:
+            t_after = t.copy()
+            dr_x = block.x[1:]
+            dr_y = block.y[1:]
+            end_frames = ends
+        else:
+            state = np.add.accumulate(accepted, dtype=np.intp)
+            dr_x = block.x[state]
+            dr_y = block.y[state]
+            end_frames = index[ends]
+        if len(ends):
+            batch = np.zeros(n, dtype=np.intp)
+            batch[end_frames] = 1
+            np.add.accumulate(batch, out=batch)
+            mm_x = dr_x + np.array(offsets_x)[batch]
+            mm_y = dr_y + np.array(offsets_y)[batch]
+            past = np.array(past_end)[batch]
+        else:
+            mm_x = dr_x + offset_x
+            mm_y = dr_y + offset_y
+            past = np.full(n, end_of_map)
+        return FrameEstimates(t_after, dr_x, dr_y, mm_x, mm_y, past)
+
+
+def _as_codes(code: object) -> np.ndarray:
+    """Signal codes (not of an integer dtype) as an integer array; a non-integral code becomes
+    -1 (unknown)."""
+    code = np.asarray(code)
+    kind = code.dtype.kind
+    if kind == "b":
+        return code.astype(np.int8)
+    if kind == "f":
+        known = (code >= 0) & (code < _N_SIGNALS) & (code == np.floor(code))
+        return np.where(known, code, -1).astype(np.int8)
+    raise ValueError(f"feed_can_frames: signal codes must be integers, got dtype {code.dtype}")
+
+
+_constant_cache: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+
+
+def _constant_columns(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Read-only NaN and False arrays of length n, shared (the outputs before the outage)."""
+    columns = _constant_cache.get(n)
+    if columns is None:
+        nan = np.full(n, _NAN)
+        false = np.zeros(n, dtype=bool)
+        nan.setflags(write=False)
+        false.setflags(write=False)
+        columns = (nan, false)
+        if len(_constant_cache) < 256:
+            _constant_cache[n] = columns
+    return columns

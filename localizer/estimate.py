@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
+import numpy as np
+
 
 class Estimate(NamedTuple):
     """Snapshot of :class:`localizer.ArcLengthLocalizer`. Local-frame values are NaN before the
@@ -29,3 +31,23 @@ class Estimate(NamedTuple):
     """Map-matched estimate, latitude [deg]."""
     mm_lon: float
     """Map-matched estimate, longitude [deg]."""
+
+
+class FrameEstimates(NamedTuple):
+    """Per-frame outputs of :meth:`localizer.ArcLengthLocalizer.feed_can_frames`: the attributes
+    ``t``, ``dr_x``, ``dr_y``, ``mm_x``, ``mm_y``, ``end_of_map`` as they stand right after each
+    frame (NaN before the outage). Read-only use: before the outage the NaN and False columns
+    are shared constant arrays."""
+
+    t: np.ndarray
+    """[s] float64."""
+    dr_x: np.ndarray
+    """Pure dead reckoning, east [m]."""
+    dr_y: np.ndarray
+    """Pure dead reckoning, north [m]."""
+    mm_x: np.ndarray
+    """Map-matched estimate, east [m]."""
+    mm_y: np.ndarray
+    """Map-matched estimate, north [m]."""
+    end_of_map: np.ndarray
+    """bool: the matcher ran past the last map vertex."""

@@ -22,6 +22,12 @@ YAW_RATE = "yaw_rate_dps"
 """Gyro yaw rate [deg/s], positive counter-clockwise (seen from above)."""
 
 ALL_SIGNALS: tuple[str, ...] = (VEHICLE_SPEED, STEERING_WHEEL_ANGLE, STEERING_WHEEL_RATE, YAW_RATE)
+"""The signal names; in arrays of frames a signal is given by its code, the index in this tuple:
+0 vehicle speed, 1 steering-wheel angle, 2 steering-wheel rate, 3 yaw rate."""
+
+SIGNAL_CODES: dict[str, int] = {name: i for i, name in enumerate(ALL_SIGNALS)}
+"""Signal name → code (index in :data:`ALL_SIGNALS`), for
+:meth:`localizer.ArcLengthLocalizer.feed_can_frames`."""
 
 KPH_PER_MPS = 3.6
 """[km/h] per [m/s]: speed_kph = speed_mps * KPH_PER_MPS."""
