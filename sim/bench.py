@@ -2,8 +2,8 @@
 
 - bare libsumo: µs per step of ``simulationStep`` + the two getters the loop reads;
 - full loop: µs per step of SUMO + truth + sensors + localizer + logging;
-- localizer alone: µs per step replaying the same run's CAN frames and fixes into a fresh
-  localizer;
+- localizer alone: µs per step feeding a fresh localizer the same run's speed, steering and yaw
+  rate (3 frames a step) and GPS outputs, in the loop's blocks;
 - ratio full / bare;
 - all six paper scenarios end to end in a fresh process (nets cached), wall time.
 """
@@ -18,45 +18,52 @@ from pathlib import Path
 import numpy as np
 
 
-def _localizer_alone_us(result) -> float:
-    """Replay the run's signals (re-synthesized noise-free from the truth is not the same, so
-    replay what the loop fed: speed, steering and yaw rate recomputed from the trace)."""
+def _localizer_alone_us(result, block_steps: int) -> float:
+    """µs per step of the paper's localizer alone, fed as the loop feeds it (blocks of frames
+    between GPS outputs, :class:`sim.frame_feed.LocalizerFeed`): the run's speed, steering
+    angle and yaw rate every step, recomputed noise-free from the trace, and its GPS outputs."""
     from localizer import ArcLengthLocalizer
+    from localizer.signals import SIGNAL_CODES
     from sim.closed_loop import localizer_config
+    from sim.frame_feed import LocalizerFeed
 
     tr = result.trace
     chain = result.lane_chain
     loc = ArcLengthLocalizer(chain.lonlat[:, 1], chain.lonlat[:, 0],
                              localizer_config(result.profile))
+    feed = LocalizerFeed([loc])
+    dt = result.profile.step_s
     ratio_deg = result.profile.vehicle.steering_ratio * 180.0 / np.pi
-    t = tr["t"].tolist()
-    v = (tr["speed"] * 3.6).tolist()
-    swa = (tr["front_wheel_angle"] * ratio_deg).tolist()
-    yaw = np.degrees(tr["yaw_rate"]).tolist()
-    fixes = {round(ti, 6): (la, lo) for ti, la, lo in
+    n = len(tr["t"])
+    signals = ("vehicle_speed_kph", "steering_wheel_angle_deg", "yaw_rate_dps")
+    per_step = np.column_stack([tr["speed"] * 3.6, tr["front_wheel_angle"] * ratio_deg,
+                                np.degrees(tr["yaw_rate"])])
+    steps = np.repeat(np.arange(n), len(signals))
+    code = np.tile([SIGNAL_CODES[s] for s in signals], n)
+    value = per_step.ravel()
+    fix_every = int(round(0.1 / dt))
+    gps_steps = np.arange(0, n, fix_every)
+    fixes = {int(round(t / dt)): (la, lo) for t, la, lo in
              zip(result.gps["t"], result.gps["lat"], result.gps["lon"], strict=True)}
-    fix_steps = int(round(0.1 / result.profile.step_s))
-    feed_can, feed_gps = loc.feed_can, loc.feed_gps
-    n = len(t)
+    lat = np.array([fixes.get(int(g), (np.nan, np.nan))[0] for g in gps_steps])
+    lon = np.array([fixes.get(int(g), (np.nan, np.nan))[1] for g in gps_steps])
+    blocks = []
+    for k0 in range(0, n, block_steps):
+        k1 = min(n, k0 + block_steps)
+        f0, f1 = np.searchsorted(steps, [k0, k1])
+        g0, g1 = np.searchsorted(gps_steps, [k0, k1])
+        blocks.append((np.arange(k0, k1), steps[f0:f1], steps[f0:f1] * dt, code[f0:f1],
+                       value[f0:f1], gps_steps[g0:g1], gps_steps[g0:g1] * dt, lat[g0:g1],
+                       lon[g0:g1], ~np.isnan(lat[g0:g1])))
     t0 = time.perf_counter()
-    for k in range(n):
-        tk = t[k]
-        feed_can(tk, "vehicle_speed_kph", v[k])
-        feed_can(tk, "steering_wheel_angle_deg", swa[k])
-        feed_can(tk, "yaw_rate_dps", yaw[k])
-        if k % fix_steps == 0:
-            fix = fixes.get(round(tk, 6))
-            if fix is not None:
-                feed_gps(tk, fix[0], fix[1], True)
-            else:
-                feed_gps(tk, float("nan"), float("nan"), False)
-        _ = (loc.dr_x, loc.dr_y, loc.mm_x, loc.mm_y)
+    for block in blocks:
+        feed.block(*block)
     return (time.perf_counter() - t0) / n * 1e6
 
 
 def run_bench(scenario_name: str, profile_name: str, scenarios_dir: Path | None) -> int:
     from sim import scenario as scenario_mod
-    from sim.closed_loop import run_scenario
+    from sim.closed_loop import BLOCK_STEPS, run_scenario
     from sim.lane_map import route_edges
     from sim.net_build import build_net
     from sim.sensor_profile import load_profile
@@ -77,7 +84,7 @@ def run_bench(scenario_name: str, profile_name: str, scenarios_dir: Path | None)
     mean_speed = float(np.mean(best.trace["speed"]))
     bare_us = min(bare_stepping_us(net, route, profile.step_s, best.steps, mean_speed)
                   for _ in range(3))
-    loc_us = min(_localizer_alone_us(best) for _ in range(3))
+    loc_us = min(_localizer_alone_us(best, BLOCK_STEPS) for _ in range(3))
 
     script = Path(sys.executable).parent / "arcloc"  # the console script, as a user runs it
     cmd = [str(script)] if script.exists() else [sys.executable, "-m", "sim"]
@@ -97,6 +104,7 @@ def run_bench(scenario_name: str, profile_name: str, scenarios_dir: Path | None)
     print(f"  bare libsumo stepping (step + 2 getters): {bare_us:8.2f} us/step")
     print(f"  full closed loop:                         {full_us:8.2f} us/step")
     print(f"  localizer alone (3 CAN frames + fixes):   {loc_us:8.2f} us/step")
+    print(f"  (truth, sensors and localizers take {BLOCK_STEPS} steps per numpy call)")
     print(f"  ratio full / bare:                        {full_us / bare_us:8.2f}")
     print(f"all paper scenarios, fresh process, nets cached, no plots: {wall_no_plots:.2f} s wall")
     print(f"                                            with plots:    {wall_plots:.2f} s wall")

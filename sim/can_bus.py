@@ -9,7 +9,7 @@ it) and is delivered to the localizer then; a dropped frame is never delivered.
 from __future__ import annotations
 
 import math
-from collections import deque
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -24,67 +24,102 @@ def whole_steps(duration_s: float, step_s: float, what: str) -> int:
     return int(round(n))
 
 
-class CanSignalChannel:
-    """One CAN signal: samples the true value on its cycle, delivers frames after its latency.
+class CanBus:
+    """The car's CAN signals on one bus: samples each true value on its cycle, delivers the
+    frames after their latency, in arrival order (by step, then by signal in ``models`` order).
 
-    Call :meth:`step` once per simulation step; noise and dropout draws come from blocks
-    pre-drawn from the channel's own generator.
+    Call :meth:`block` with the true values of consecutive steps. Each signal's noise and
+    dropout draws come from blocks pre-drawn from its own generator, one of each per sample.
+    The block is worked on as a table (steps x signals, NaN = no frame).
     """
 
-    def __init__(self, model: CanSignalModel, signal: str, step_s: float,
-                 rng: np.random.Generator) -> None:
-        self.model = model
-        self.signal = signal  # the localizer's signal name, e.g. "yaw_rate_dps"
-        self.period_steps = whole_steps(1.0 / model.rate_hz, step_s, f"{model.name} period")
-        self.delay_steps = math.ceil(model.latency_s / step_s - 1e-9)
-        self._gain = 1.0 + model.scale_error
-        self._bias = model.bias
-        self._noise_std = model.noise_std
-        self._lsb = model.lsb
-        self._dropout = model.dropout_prob
+    def __init__(self, models: Sequence[CanSignalModel], step_s: float,
+                 rngs: Sequence[np.random.Generator]) -> None:
+        self.models = tuple(models)
+        if len(rngs) != len(self.models):
+            raise ValueError("one generator per CAN signal")
+        self.period_steps = [whole_steps(1.0 / m.rate_hz, step_s, f"{m.name} period")
+                             for m in self.models]
+        self.delay_steps = [math.ceil(m.latency_s / step_s - 1e-9) for m in self.models]
+        self._gain = np.array([1.0 + m.scale_error for m in self.models])
+        lsb = np.array([m.lsb for m in self.models])
+        self._quantized = bool((lsb > 0.0).any())
+        self._all_quantized = bool((lsb > 0.0).all())
+        self._lsb = np.where(lsb > 0.0, lsb, 1.0)
+        self._exact = lsb <= 0.0  # signals sent unquantized
+        self._streams = [_SampleDraws(m, rng) for m, rng in zip(self.models, rngs, strict=True)]
+        self._max_delay = max(self.delay_steps)
+        self._carry = np.full((self._max_delay, len(self.models)), np.nan)  # still on their way
+
+    def block(self, k0: int, true_values: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Sample steps ``k0 .. k0 + n - 1``, ``true_values`` (n, signals) in the CAN units;
+        return (step received, signal index, value) of the frames received in those steps,
+        in arrival order. A frame sampled at step k is received at step k + latency steps."""
+        n, c = true_values.shape
+        noise = np.full((n, c), np.nan)  # bias + noise where a sample is kept, NaN elsewhere
+        for j, stream in enumerate(self._streams):
+            period = self.period_steps[j]
+            first = (-k0) % period
+            noise[first::period, j] = stream.take((n - first + period - 1) // period)
+        value = self._gain * true_values
+        value += noise
+        if self._quantized:
+            code = np.rint(value / self._lsb)
+            code *= self._lsb
+            value = code if self._all_quantized else np.where(self._exact, value, code)
+        m = self._max_delay
+        if m:
+            table = np.empty((n + m, c))  # by step received
+            table[:m] = self._carry
+            table[m:] = np.nan
+            # a signal's frames still on their way sit above its delay: no overlap
+            for j, d in enumerate(self.delay_steps):
+                table[d:d + n, j] = value[:, j]
+            self._carry = table[n:].copy()
+            table = table[:n]
+        else:
+            table = value
+        flat = table.ravel()
+        index = np.flatnonzero(~np.isnan(flat))  # a frame
+        step, signal = np.divmod(index, c)
+        return step + k0, signal, flat[index]
+
+    @property
+    def dropped(self) -> list[int]:
+        """Frames dropped so far, per signal."""
+        return [s.dropped for s in self._streams]
+
+
+class _SampleDraws:
+    """One signal's pre-drawn bias + noise per sample, NaN for a dropped sample, handed out in
+    order."""
+
+    def __init__(self, model: CanSignalModel, rng: np.random.Generator) -> None:
+        self._model = model
         self._rng = rng
-        self._offsets: list[float] = []   # bias + noise per sample, pre-drawn in blocks
-        self._dropped: list[bool] = []
+        self._offsets = np.empty(0)
         self._i = 0
-        self._pending: deque[tuple[int, float]] = deque()
-        self.sent = 0
-        self.dropped = 0
+        self._dropped_before = 0  # in the blocks already used up
 
-    def _refill(self) -> None:
-        # One block of noise and one of dropout draws, always both, so the stream is the same
-        # whatever the dropout probability.
-        noise = self._rng.standard_normal(BLOCK)
-        drops = self._rng.random(BLOCK)
-        self._offsets = (self._bias + self._noise_std * noise).tolist()
-        self._dropped = (drops < self._dropout).tolist()
-        self._i = 0
+    def take(self, m: int) -> np.ndarray:
+        """The next ``m`` samples' offsets [CAN unit] (NaN: dropped)."""
+        if len(self._offsets) - self._i < m:
+            model = self._model
+            rest = self._offsets[self._i:]
+            self._dropped_before += int(np.count_nonzero(np.isnan(self._offsets[:self._i])))
+            parts = [rest]
+            while sum(len(p) for p in parts) < m:
+                # One block of noise and one of dropout draws, always both, so the stream is
+                # the same whatever the dropout probability.
+                offsets = model.bias + model.noise_std * self._rng.standard_normal(BLOCK)
+                offsets[self._rng.random(BLOCK) < model.dropout_prob] = np.nan
+                parts.append(offsets)
+            self._offsets = np.concatenate(parts)
+            self._i = 0
+        i = self._i
+        self._i = i + m
+        return self._offsets[i:i + m]
 
-    def step(self, k: int, true_value: float) -> float | None:
-        """Sample on the cycle; return the value of the frame received at step ``k``, if any
-        (at most one per step)."""
-        if k % self.period_steps:
-            value = None
-        else:  # measure: (1 + scale) * true + bias + noise, quantized, unless dropped
-            i = self._i
-            if i == len(self._offsets):
-                self._refill()
-                i = 0
-            self._i = i + 1
-            if self._dropped[i]:
-                self.dropped += 1
-                value = None
-            else:
-                value = self._gain * true_value + self._offsets[i]
-                if self._lsb > 0.0:
-                    value = round(value / self._lsb) * self._lsb
-        if self.delay_steps:
-            pending = self._pending
-            if value is not None:
-                pending.append((k + self.delay_steps, value))
-            if not pending or pending[0][0] > k:
-                return None
-            value = pending.popleft()[1]
-        elif value is None:
-            return None
-        self.sent += 1
-        return value
+    @property
+    def dropped(self) -> int:
+        return self._dropped_before + int(np.count_nonzero(np.isnan(self._offsets[:self._i])))

@@ -8,32 +8,29 @@ Off by default: with all probabilities zero the loop feeds the localizer directl
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 
 import numpy as np
 
 from sim.noise_streams import BLOCK
 from sim.sensor_profile import CanFaults
 
-Feed = Callable[[float, str, float], None]
-
 
 class CanFaultInjector:
-    """Wraps the localizer's ``feed_can``; counts what it injected."""
+    """Applied to each block of frames between the bus and the localizer; counts what it
+    injected."""
 
-    def __init__(self, feed: Feed, faults: CanFaults, rng: np.random.Generator) -> None:
-        self._feed = feed
+    def __init__(self, faults: CanFaults, rng: np.random.Generator) -> None:
         self._nan = faults.nan_prob
         self._repeat = faults.repeat_prob
         self._late = faults.out_of_order_prob
         self._rng = rng
         self._draws: list[float] = []
         self._i = 0
-        self._held: list[tuple[float, str, float]] = []  # frames delivered late
+        self._held: list[tuple[int, int, float]] = []  # frames delivered late
         self.nan_frames = 0
         self.repeated_frames = 0
         self.late_frames = 0
-        self.fault_times: list[float] = []  # [s] timestamp of every injected fault (the trace)
+        self.fault_steps: list[int] = []  # the step of every injected fault (the trace)
 
     def _draw(self) -> float:
         if self._i == len(self._draws):
@@ -42,22 +39,38 @@ class CanFaultInjector:
         self._i += 1
         return self._draws[self._i - 1]
 
-    def __call__(self, t: float, signal: str, value: float) -> None:
-        if self._draw() < self._nan:
-            value = math.nan
-            self.nan_frames += 1
-            self.fault_times.append(t)
-        if self._draw() < self._late:
-            self._held.append((t, signal, value))  # arrives after the next frame
-            self.late_frames += 1
-            self.fault_times.append(t)
-            return
-        self._feed(t, signal, value)
-        if self._held:
-            held, self._held = self._held, []
-            for frame in held:
-                self._feed(*frame)
-        if self._draw() < self._repeat:
-            self._feed(t, signal, value)  # the same frame again, same timestamp
-            self.repeated_frames += 1
-            self.fault_times.append(t)
+    def apply(self, steps: np.ndarray, code: np.ndarray, value: np.ndarray
+              ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """The frames (step received [-], signal code, value) with the faults injected, as
+        (step delivered, step of the timestamp, code, value), in delivery order. A held-back
+        frame keeps its timestamp and is delivered right after the next frame not held back
+        (possibly in a later call)."""
+        out: list[tuple[int, int, int, float]] = []
+        emit = out.append
+        nan_p, late_p, repeat_p = self._nan, self._late, self._repeat
+        draw = self._draw
+        for k, c, v in zip(steps.tolist(), code.tolist(), value.tolist(), strict=True):
+            if draw() < nan_p:
+                v = math.nan
+                self.nan_frames += 1
+                self.fault_steps.append(k)
+            if draw() < late_p:
+                self._held.append((k, c, v))  # arrives after the next frame
+                self.late_frames += 1
+                self.fault_steps.append(k)
+                continue
+            emit((k, k, c, v))
+            if self._held:
+                for hk, hc, hv in self._held:
+                    emit((k, hk, hc, hv))
+                self._held = []
+            if draw() < repeat_p:
+                emit((k, k, c, v))  # the same frame again, same timestamp
+                self.repeated_frames += 1
+                self.fault_steps.append(k)
+        if not out:
+            empty = np.empty(0, np.int64)
+            return empty, empty, empty, np.empty(0)
+        delivered, stamped, codes, values = zip(*out, strict=True)
+        return (np.array(delivered, np.int64), np.array(stamped, np.int64),
+                np.array(codes, np.int64), np.array(values, float))

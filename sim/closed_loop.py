@@ -1,6 +1,6 @@
 """One scenario end to end: build the net, take the route's lane chain as the map, drive the ego
-with libsumo, produce the truth and the sensor signals step by step, run the localizer online on
-them, and compute the outage metrics. Sweeps, regression and the CLI are thin layers above
+with libsumo, produce the truth and the sensor signals, run the localizer online on them, and
+compute the outage metrics. Sweeps, regression and the CLI are thin layers above
 :func:`run_scenario`.
 """
 
@@ -17,15 +17,18 @@ import numpy as np
 
 from localizer import LocalizerConfig
 from localizer.registry import LOCALIZERS, make_localizer
-from sim.can_bus import CanSignalChannel
+from localizer.signals import ALL_SIGNALS, SIGNAL_CODES
+from sim.bicycle_truth import BicycleTruth
+from sim.can_bus import CanBus
 from sim.can_faults import CanFaultInjector
 from sim.errors import ConfigError, ScenarioRunError, display_path
+from sim.frame_feed import LocalizerFeed
 from sim.gps_receiver import GpsReceiver
 from sim.lane_map import LaneChain, build_lane_chain, net_to_lonlat, route_edges
 from sim.metrics import outage_metrics
 from sim.net_build import build_net
 from sim.noise_streams import run_seed_sequence
-from sim.path_follower import PathFollower, offset_polyline
+from sim.path_follower import drive_path, offset_polyline
 from sim.scenario import Scenario
 from sim.sensor_profile import CAN_SIGNALS, SensorProfile, Variation
 from sim.speed_profile import SpeedProfile
@@ -33,8 +36,11 @@ from sim.sumo_driver import SumoDriver
 
 MPS_TO_KPH = 3.6
 RAD_TO_DEG = 180.0 / math.pi
+nan = math.nan
 PAPER_LOCALIZER = "arc_length"  # always run: the reference every other localizer is set against
 SPEED_COMMAND_PERIOD_S = 0.1  # [s] the driver updates SUMO's target speed at 10 Hz
+BLOCK_STEPS = 100  # steps the truth, sensors and localizers process per numpy call (1 s)
+PLAN_MARGIN_M = 60.0  # [m] the driver's path is planned this far beyond the run's length
 # Per-step columns logged by the loop (net frame for the truth; converted afterwards).
 TRACE_FIELDS = ("t", "route_pos", "truth_x", "truth_y", "truth_psi", "speed",
                 "front_wheel_angle", "yaw_rate", "est_t", "dr_x", "dr_y", "mm_x", "mm_y",
@@ -57,7 +63,7 @@ class RunResult:
     metrics: dict[str, float]
     counters: dict[str, int] = field(default_factory=dict)
     steps: int = 0
-    loop_s: float = 0.0                # [s] wall time of the stepping loop
+    loop_s: float = 0.0                # [s] wall time of the loop (SUMO started, not closed)
     frames: list[tuple[float, str, float]] | None = None  # CAN frames fed, if recorded
     localizers: tuple[str, ...] = ("arc_length",)  # the localizers run, the paper's first
 
@@ -100,35 +106,6 @@ def _named_after(scenario: Scenario) -> Iterator[None]:
         raise ScenarioRunError(f"{where}: {exc}") from None
 
 
-def _fan_out(localizers: list, method: str):
-    """One localizer's bound ``method``, or a function calling it on every localizer in turn
-    (the same frames, in the same order)."""
-    feeds = [getattr(loc, method) for loc in localizers]
-    if len(feeds) == 1:
-        return feeds[0]
-
-    def feed(*args: object) -> None:
-        for f in feeds:
-            f(*args)
-
-    return feed
-
-
-def _feeds(localizers: list, faults: CanFaultInjector | None,
-           frames: list[tuple[float, str, float]] | None):
-    """The loop's ``feed_can`` and ``feed_gps``: straight into the localizer(s) by default, through
-    the fault injector when faults are configured, recorded when ``frames`` is a list."""
-    feed_can = faults if faults is not None else _fan_out(localizers, "feed_can")
-    if frames is not None:
-        inner = feed_can
-
-        def feed_can(t: float, signal: str, value: float) -> None:
-            frames.append((t, signal, value))
-            inner(t, signal, value)
-
-    return feed_can, _fan_out(localizers, "feed_gps")
-
-
 def step_budget(scenario: Scenario, speed_profile: SpeedProfile, step_s: float) -> int:
     """An upper bound on the steps the run may take [-]: twice the profile's travel time plus
     60 s, so a stuck ego fails instead of hanging."""
@@ -140,9 +117,14 @@ def step_budget(scenario: Scenario, speed_profile: SpeedProfile, step_s: float) 
 
 def run_scenario(scenario: Scenario, profile: SensorProfile, seed: int = 0,
                  cache_dir: Path | None = None, record_frames: bool = False,
-                 localizers: tuple[str, ...] = ()) -> RunResult:
+                 localizers: tuple[str, ...] = (), block_steps: int = BLOCK_STEPS) -> RunResult:
     """Run one scenario with one sensor profile and seed. Deterministic: the same inputs give
     bit-identical results. ``record_frames`` keeps every CAN frame fed to the localizer.
+
+    SUMO is stepped one step at a time; the truth, the sensors and the localizers process
+    ``block_steps`` steps at a time with numpy, in step order and causally (a block's frames only
+    depend on its own and earlier steps), so the estimates are those of feeding the frames one by
+    one, to rounding.
 
     The paper's localizer always runs (``mm_*`` columns and metrics); ``localizers`` adds others
     from :data:`localizer.registry.LOCALIZERS`, fed the very same frames in the same loop
@@ -169,10 +151,9 @@ def run_scenario(scenario: Scenario, profile: SensorProfile, seed: int = 0,
     # children by index: adding a stream at the end leaves the others unchanged
     rng_driver, rng_gps, *rng_can, rng_map, rng_faults = (
         np.random.default_rng(s) for s in seq.spawn(8))
-    follower = PathFollower(chain.xy, scenario.depart_pos_m - vehicle.front_bumper_to_rear_axle_m,
-                            vehicle, profile.driver, dt, rng_driver)
-    channels = [CanSignalChannel(profile.can[name], signal, dt, rng)
-                for (name, (signal, _)), rng in zip(CAN_SIGNALS.items(), rng_can, strict=True)]
+    bus = CanBus([profile.can[name] for name in CAN_SIGNALS], dt, rng_can)
+    # the bus's signal index -> the localizer's signal code
+    bus_code = np.array([SIGNAL_CODES[signal] for signal, _ in CAN_SIGNALS.values()])
     gps = GpsReceiver(profile.gps, chain.proj_parameter, dt, rng_gps)
     gps_every = gps.period_steps
     map_lonlat = perturbed_map(chain, variation, rng_map)
@@ -180,85 +161,93 @@ def run_scenario(scenario: Scenario, profile: SensorProfile, seed: int = 0,
     localizer = make_localizer(PAPER_LOCALIZER, map_lonlat[:, 1], map_lonlat[:, 0], config)
     others = [make_localizer(n, map_lonlat[:, 1], map_lonlat[:, 0], config)
               for n in extra_names]
+    feed = LocalizerFeed([localizer, *others])
+    faults = (CanFaultInjector(profile.can_faults, rng_faults)
+              if profile.can_faults.active else None)
 
     ratio_deg = vehicle.steering_ratio * RAD_TO_DEG
     outage_start = scenario.outage_start_m
     run_end = scenario.run_end_m
-    target_speed = speed_profile.at
     budget = step_budget(scenario, speed_profile, dt)
-    rows: list[tuple[float, ...]] = []  # one tuple per step: a single append in the loop
-    log = rows.append
-    gps_rows: list[tuple[float, float, float]] = []
-    frames: list[tuple[float, str, float]] | None = [] if record_frames else None
-    faults = (CanFaultInjector(_fan_out([localizer, *others], "feed_can"), profile.can_faults,
-                               rng_faults) if profile.can_faults.active else None)
-    feed_can, feed_gps = _feeds([localizer, *others], faults, frames)
-    extra_rows: list[tuple[float, ...]] = []
-    speed_step, swa_step, swr_step, yaw_step = (ch.step for ch in channels)
-    speed_sig, swa_sig, swr_sig, yaw_sig = (ch.signal for ch in channels)
-    controls, advance = follower.controls, follower.advance
-    nan = math.nan
     command_every = max(1, round(SPEED_COMMAND_PERIOD_S / dt))
+    blocks: list[tuple[np.ndarray, ...]] = []
+    extra_blocks: list[np.ndarray] = []
+    gps_blocks: list[tuple[np.ndarray, ...]] = []
+    frames: list[tuple[float, str, float]] | None = [] if record_frames else None
 
     driver = SumoDriver(net_file, edges, scenario.lane, scenario.depart_pos_m,
-                        target_speed(scenario.depart_pos_m), dt, vehicle.length_m,
+                        speed_profile.at(scenario.depart_pos_m), dt, vehicle.length_m,
                         vehicle.max_accel_mps2, vehicle.max_decel_mps2)
-    t0 = time.perf_counter()
-    k = 0
     try:
         driver.start()
     except ScenarioRunError as exc:
         raise ScenarioRunError(f"{display_path(scenario.path)}: {exc}") from None
     with driver, _named_after(scenario):
-        sumo_step, set_speed = driver.step, driver.set_target_speed
-        while True:
-            v, pos = sumo_step()
-            if pos >= run_end:
+        t0 = time.perf_counter()  # the loop: the driver's path, then every step
+        rear_axle = vehicle.front_bumper_to_rear_axle_m
+        plan = drive_path(chain.xy, scenario.depart_pos_m - rear_axle,
+                          run_end - scenario.depart_pos_m + PLAN_MARGIN_M, speed_profile,
+                          rear_axle, vehicle, profile.driver, rng_driver)
+        truth = BicycleTruth(plan, vehicle.wheelbase_m, dt)
+        k = 0  # the first step not processed yet
+        speeds: list[float] = []     # SUMO's speed and position from step k on
+        positions: list[float] = []
+        finished = False
+        while not finished:
+            # one sample beyond the block: the truth's steering rate looks one step ahead
+            want = block_steps + 1 - len(speeds)
+            v_new, p_new = driver.drive(k + len(speeds), want, run_end, command_every,
+                                        speed_profile.at)
+            speeds += v_new
+            positions += p_new
+            finished = positions[-1] >= run_end  # that last step is not part of the run
+            if not finished and k + len(speeds) > budget:
+                raise ScenarioRunError(f"the ego did not reach run.end_m ({run_end:g} m) "
+                                       f"within {budget * dt:.0f} s; it is at "
+                                       f"{positions[-1]:.1f} m on {driver.lane_id()}")
+            n = len(speeds) - 1
+            if n == 0:
                 break
-            if k >= budget:
-                raise ScenarioRunError(f"the ego did not reach run.end_m "
-                                       f"({run_end:g} m) within {budget * dt:.0f} s; it is at "
-                                       f"{pos:.1f} m on {driver.lane_id()}")
-            if k % command_every == 0:
-                set_speed(target_speed(pos))
-            t = k * dt
-            delta, delta_rate, yaw_rate = controls(v)
-            x, y = follower.x, follower.y
-
-            value = speed_step(k, v * MPS_TO_KPH)
-            if value is not None:
-                feed_can(t, speed_sig, value)
-            value = swa_step(k, delta * ratio_deg)
-            if value is not None:
-                feed_can(t, swa_sig, value)
-            value = swr_step(k, delta_rate * ratio_deg)
-            if value is not None:
-                feed_can(t, swr_sig, value)
-            value = yaw_step(k, yaw_rate * RAD_TO_DEG)
-            if value is not None:
-                feed_can(t, yaw_sig, value)
-            if k % gps_every == 0:
-                if pos < outage_start:
-                    lat, lon = gps.fix(x, y)
-                    feed_gps(t, lat, lon, True)
-                    gps_rows.append((t, lat, lon))
-                else:
-                    feed_gps(t, nan, nan, False)
-
-            log((t, pos, x, y, follower.psi, v, delta, yaw_rate, localizer.t, localizer.dr_x,
-                 localizer.dr_y, localizer.mm_x, localizer.mm_y, localizer.end_of_map))
+            v = np.array(speeds)
+            pos = np.array(positions[:n])
+            steps = np.arange(k, k + n)
+            tr = truth.block(v)
+            true_values = (v[:n] * MPS_TO_KPH, tr.delta * ratio_deg,
+                           tr.delta_rate * ratio_deg, tr.yaw_rate * RAD_TO_DEG)
+            f_steps, f_signal, f_value = bus.block(k, np.column_stack(true_values))
+            f_code = bus_code[f_signal]
+            if faults is not None:
+                delivered, f_steps, f_code, f_value = faults.apply(f_steps, f_code, f_value)
+            else:
+                delivered = f_steps
+            f_t = f_steps * dt
+            g_idx = np.arange((-k) % gps_every, n, gps_every)
+            g_valid = pos[g_idx] < outage_start
+            g_lat = np.full(len(g_idx), nan)
+            g_lon = np.full(len(g_idx), nan)
+            if g_valid.any():
+                fix = g_idx[g_valid]
+                g_lat[g_valid], g_lon[g_valid] = gps.fixes(tr.x[fix], tr.y[fix])
+                gps_blocks.append(((k + fix) * dt, g_lat[g_valid], g_lon[g_valid]))
+            estimates = feed.block(steps, delivered, f_t, f_code, f_value, k + g_idx,
+                                   (k + g_idx) * dt, g_lat, g_lon, g_valid)
+            blocks.append((steps * dt, pos, tr.x, tr.y, tr.psi, v[:n], tr.delta, tr.yaw_rate,
+                           *estimates[0].T))
             if others:
-                extra_rows.append(tuple(v for o in others for v in (o.mm_x, o.mm_y)))
-            advance(v, yaw_rate, delta_rate)
-            k += 1
-    loop_s = time.perf_counter() - t0
+                extra_blocks.append(np.column_stack([e[:, 3:5] for e in estimates[1:]]))
+            if frames is not None:
+                frames.extend(zip(f_t.tolist(), [ALL_SIGNALS[c] for c in f_code.tolist()],
+                                  f_value.tolist(), strict=True))
+            k += n
+            del speeds[:n], positions[:n]
+        loop_s = time.perf_counter() - t0
 
     if localizer.phase != "outage":
         raise ScenarioRunError(f"{display_path(scenario.path)}: the run ended before the GPS "
                                "outage began")
-    table = np.asarray(rows, dtype=float).reshape(-1, len(TRACE_FIELDS))
-    trace = {name: table[:, i].copy() for i, name in enumerate(TRACE_FIELDS)}
-    trace["end_of_map"] = trace["end_of_map"].astype(bool)
+    trace = {name: np.concatenate([b[i] for b in blocks])
+             for i, name in enumerate(TRACE_FIELDS)}
+    trace["end_of_map"] = trace["end_of_map"] == 1.0  # NaN (before the outage): False
     to_lonlat = net_to_lonlat(chain.proj_parameter)
     plane = localizer.tangent_plane
     trace["truth_net_x"], trace["truth_net_y"] = trace["truth_x"], trace["truth_y"]
@@ -266,16 +255,16 @@ def run_scenario(scenario: Scenario, profile: SensorProfile, seed: int = 0,
     trace["truth_x"], trace["truth_y"] = (np.asarray(a, float) for a in plane.to_local(lon, lat))
     trace["outage"] = ~np.isnan(trace["mm_x"])
     if others:
-        extra = np.asarray(extra_rows, dtype=float).reshape(-1, 2 * len(others))
+        extra = np.vstack(extra_blocks)
         for i, name in enumerate(extra_names):
             trace[f"{name}_x"], trace[f"{name}_y"] = extra[:, 2 * i].copy(), extra[:, 2 * i + 1]
     # per step: the number of CAN faults injected at it (0 without fault injection)
-    fault_steps = np.rint(np.asarray(faults.fault_times if faults else [], float) / dt)
-    trace["can_faults"] = np.bincount(fault_steps.astype(int), minlength=k)[:k]
+    fault_steps = np.asarray(faults.fault_steps if faults else [], np.int64)
+    trace["can_faults"] = np.bincount(fault_steps, minlength=k)[:k]
 
-    g = np.asarray(gps_rows, dtype=float).reshape(-1, 3)
-    gx, gy = plane.to_local(g[:, 2], g[:, 1])
-    gps_table = {"t": g[:, 0], "lat": g[:, 1], "lon": g[:, 2],
+    g = [np.concatenate([b[i] for b in gps_blocks]) for i in range(3)]
+    gx, gy = plane.to_local(g[2], g[1])
+    gps_table = {"t": g[0], "lat": g[1], "lon": g[2],
                  "x": np.asarray(gx, float), "y": np.asarray(gy, float)}
 
     sel = trace["outage"]
@@ -287,7 +276,7 @@ def run_scenario(scenario: Scenario, profile: SensorProfile, seed: int = 0,
         trace["t"], trace["truth_x"], trace["truth_y"],
     )
     metrics["outage_length_m"] = float(trace["route_pos"][-1] - outage_start)
-    counters = {f"{ch.model.name}_dropped": ch.dropped for ch in channels}
+    counters = {f"{m.name}_dropped": d for m, d in zip(bus.models, bus.dropped, strict=True)}
     counters["end_of_map"] = int(localizer.end_of_map)
     counters["can_rejected_invalid"] = localizer.invalid_count
     counters["can_rejected_out_of_order"] = localizer.out_of_order_count

@@ -30,11 +30,20 @@ class GpsReceiver:
     def due(self, k: int) -> bool:
         return k % self.period_steps == 0
 
-    def fix(self, x: float, y: float) -> tuple[float, float]:
-        """A valid fix (lat, lon) [deg] of the true position ``x, y`` [m] in the net frame."""
-        n = self._noise
-        self._ex = self._phi * self._ex + self._drive * n.next()
-        self._ey = self._phi * self._ey + self._drive * n.next()
-        lon, lat = self._to_lonlat(x + self._ex + self._white * n.next(),
-                                   y + self._ey + self._white * n.next())
-        return lat, lon
+    def fixes(self, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Valid fixes (lat, lon) [deg] of the true positions ``x, y`` [m] (net frame), one per
+        receiver cycle, in order."""
+        m = len(x)
+        z = self._noise.take(4 * m)  # per fix: Markov drive x, y; white x, y
+        phi, drive, white = self._phi, self._drive, self._white
+        ex, ey = self._ex, self._ey
+        err = np.empty((m, 2))
+        for i in range(m):
+            ex = phi * ex + drive * z[4 * i]
+            ey = phi * ey + drive * z[4 * i + 1]
+            err[i, 0] = ex + white * z[4 * i + 2]
+            err[i, 1] = ey + white * z[4 * i + 3]
+        self._ex, self._ey = ex, ey
+        lon, lat = self._to_lonlat(np.asarray(x, float) + err[:, 0],
+                                   np.asarray(y, float) + err[:, 1])
+        return np.asarray(lat, float), np.asarray(lon, float)

@@ -34,3 +34,14 @@ class NormalStream:
             i = 0
         self._i = i + 1
         return self._block[i]
+
+    def take(self, n: int) -> list[float]:
+        """The next ``n`` draws, in the order :meth:`next` would give them."""
+        out = self._block[self._i:self._i + n]
+        self._i += len(out)
+        while len(out) < n:
+            self._block = self._rng.standard_normal(BLOCK).tolist()
+            more = self._block[:n - len(out)]
+            self._i = len(more)
+            out += more
+        return out

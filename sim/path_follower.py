@@ -1,10 +1,13 @@
-"""Ground truth: the rear-axle reference point of a kinematic bicycle driven by a pure-pursuit
-driver along the lane centerline, offset by a smooth lateral wander.
+"""The driver of the ground truth: pure pursuit of a kinematic bicycle (rear-axle reference)
+along the lane centerline offset by a smooth lateral wander, with a first-order steering lag and
+a hand-wheel rate limit.
 
-The truth is kinematically consistent by construction: each step applies the controls of the
-step's start (speed v from SUMO, front-wheel angle delta) over the step with the localizer's own
-exact arc integrator, and the CAN signals are synthesized from those same controls. So dead
-reckoning on noise-free signals reproduces this path (the closure test).
+The driver is driven once per run in the *distance* domain, before the loop: its steering
+depends on where the car is, and on its speed only through the look-ahead and the lag, for which
+the scenario's planned speed is used. The result, :class:`DrivenPath`, is the heading ψ(σ) as a
+function of the distance σ the rear axle travels, with a continuous curvature (so the steering
+angle and the yaw rate are continuous). :mod:`sim.bicycle_truth` moves the car along it at
+SUMO's speed, step by step.
 """
 
 from __future__ import annotations
@@ -15,6 +18,7 @@ import numpy as np
 
 from localizer.kinematics import advance_arc
 from sim.sensor_profile import DriverModel, VehicleModel
+from sim.speed_profile import SpeedProfile
 
 MAX_FRONT_WHEEL_ANGLE_RAD = math.radians(38.0)  # passenger-car steering lock
 EXTENSION_M = 30.0  # the path is extended straight before its start and after its end
@@ -58,99 +62,140 @@ def resample(xy: np.ndarray, spacing_m: float) -> np.ndarray:
     return np.column_stack([np.interp(si, s, xy[:, 0]), np.interp(si, s, xy[:, 1])])
 
 
-class PathFollower:
-    """Pure pursuit on a target path with a kinematic bicycle (rear-axle reference).
+GRID_M = 1.0  # [m] distance step of the driver's pure pursuit (look-ahead >= 4 m)
+MIN_PLAN_SPEED_MPS = 0.5  # [m/s] the planned speed used for look-ahead and lag never below this
 
-    State: ``x, y`` [m], ``psi`` [rad, CCW from +x], ``delta`` [rad] front-wheel angle. Per step:
-    :meth:`controls` gives (delta, delta_rate, yaw_rate) for speed ``v``, then :meth:`advance`
-    applies them over the step.
+
+class DrivenPath:
+    """Heading ψ(σ) [rad] of the driven path as a function of the rear axle's travelled distance
+    σ [m] (0 at the start), from the start pose ``x0, y0, psi0`` [m, m, rad].
+
+    Nodes every :data:`GRID_M`: ``sigma``, ``delta`` (the driver's front-wheel angle [rad] over
+    the node's interval) and ``xy`` (where the driver's bicycle went). The truth's curvature
+    κ(σ) is linear between the intervals' midpoints, through κ_i = tan(δ_i)/l, so the steering
+    angle changes smoothly and no faster than the driver turned the wheel; its integral over the
+    run equals the driver's heading change up to a bounded second-order term. Beyond the last
+    node the curvature stays at the last value.
     """
 
-    def __init__(self, centerline_xy: np.ndarray, start_s_m: float, vehicle: VehicleModel,
-                 driver: DriverModel, step_s: float, rng: np.random.Generator) -> None:
-        path = extend_polyline(np.asarray(centerline_xy, float), EXTENSION_M, EXTENSION_M)
-        if driver.wander_std_m > 0:
-            path = resample(path, 1.0)
-            s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(path, axis=0).T))])
-            path = offset_polyline(path, lateral_wander(s, driver.wander_std_m,
-                                                        driver.wander_length_m, rng))
-        seg = np.diff(path, axis=0)
-        length = np.hypot(seg[:, 0], seg[:, 1])
-        keep = length > 1e-9
-        path = np.vstack([path[:1], path[1:][keep]])
-        seg = np.diff(path, axis=0)
-        length = np.hypot(seg[:, 0], seg[:, 1])
-        self.path_xy = path
-        self._px = path[:, 0].tolist()
-        self._py = path[:, 1].tolist()
-        self._ux = (seg[:, 0] / length).tolist()
-        self._uy = (seg[:, 1] / length).tolist()
-        self._len = length.tolist()
-        self._s = np.concatenate([[0.0], np.cumsum(length)]).tolist()
-        self._nseg = len(self._len)
+    def __init__(self, sigma: np.ndarray, delta: np.ndarray, xy: np.ndarray, psi0: float,
+                 wheelbase_m: float, target_xy: np.ndarray) -> None:
+        self.sigma = sigma
+        self.delta = delta
+        self.xy = xy
+        self.target_xy = target_xy  # the path the driver pursued (centerline + wander) [m]
+        self.x0, self.y0 = float(xy[0, 0]), float(xy[0, 1])
+        self.psi0 = float(psi0)
+        self.spacing_m = ds = float(sigma[1] - sigma[0])
+        self.length_m = float(sigma[-1])
+        kappa = np.tan(delta) / wheelbase_m
+        dkappa = np.append(np.diff(kappa), 0.0) / ds  # slope after each midpoint [1/m²]
+        # heading at each midpoint σ_i + ds/2
+        psi_mid = psi0 + 0.5 * ds * kappa[0] + np.concatenate(
+            [[0.0], np.cumsum(0.5 * ds * (kappa[:-1] + kappa[1:]))])
+        # one row per midpoint, gathered at once: (ψ_i, κ_i, κ'_i / 2, κ'_i)
+        self._table = np.column_stack([psi_mid, kappa, 0.5 * dkappa, dkappa])
+        self._last = len(kappa) - 1
 
-        self.wheelbase = vehicle.wheelbase_m
-        self._two_l = 2.0 * vehicle.wheelbase_m
-        self.step_s = step_s
-        self.lookahead_time = driver.lookahead_time_s
-        self.lookahead_min = driver.lookahead_min_m
-        self.rate_max = math.radians(driver.steer_rate_max_dps) / vehicle.steering_ratio
-        self.tau = driver.steer_time_constant_s
+    def _at(self, sigma: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        # w >= -ds/2: truncation toward zero keeps the index >= 0
+        w = np.asarray(sigma, float) - 0.5 * self.spacing_m  # from the first midpoint [m]
+        i = np.minimum((w * (1.0 / self.spacing_m)).astype(np.intp), self._last)
+        return self._table[i], w - i * self.spacing_m
 
-        # Start on the target path at the rear axle's route position, heading along it.
-        s0 = start_s_m + EXTENSION_M
-        i = 0
-        while i < self._nseg - 1 and self._s[i + 1] < s0:
-            i += 1
-        f = s0 - self._s[i]
-        self.x = self._px[i] + f * self._ux[i]
-        self.y = self._py[i] + f * self._uy[i]
-        self.psi = math.atan2(self._uy[i], self._ux[i])
-        self.delta = 0.0
-        self._i = i  # segment of the rear axle's projection (moves forward only)
-        self._j = i  # segment of the look-ahead point
+    def heading(self, sigma: np.ndarray) -> np.ndarray:
+        """ψ [rad] at travelled distances ``sigma`` [m] (unwrapped, continuous)."""
+        row, w = self._at(sigma)
+        return row[:, 0] + w * (row[:, 1] + w * row[:, 2])
 
-    def controls(self, v: float) -> tuple[float, float, float]:
-        """Front-wheel angle [rad], its rate [rad/s] and the yaw rate [rad/s] for this step."""
-        x, y = self.x, self.y
-        px, py, ux, uy, ln, s = self._px, self._py, self._ux, self._uy, self._len, self._s
-        i, last = self._i, self._nseg - 1
+    def curvature(self, sigma: np.ndarray) -> np.ndarray:
+        """dψ/dσ [1/m] at ``sigma`` [m]."""
+        row, w = self._at(sigma)
+        return row[:, 1] + w * row[:, 3]
+
+
+def drive_path(centerline_xy: np.ndarray, start_s_m: float, length_m: float,
+               speed_profile: SpeedProfile, route_offset_m: float, vehicle: VehicleModel,
+               driver: DriverModel, rng: np.random.Generator) -> DrivenPath:
+    """Drive the pure-pursuit bicycle ``length_m`` [m] from the centerline position
+    ``start_s_m`` [m] (rear axle), every :data:`GRID_M` of travel.
+
+    ``route_offset_m`` [m] converts a centerline position of the rear axle to the route
+    position the speed profile is given at (the front bumper's). The planned speed sets the
+    look-ahead max(min, time * v) and turns the steering lag τ and the rate limit into distances.
+    """
+    path = extend_polyline(np.asarray(centerline_xy, float), EXTENSION_M, EXTENSION_M)
+    path = resample(path, 1.0)
+    s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(path, axis=0).T))])
+    if driver.wander_std_m > 0:
+        path = offset_polyline(path, lateral_wander(s, driver.wander_std_m,
+                                                    driver.wander_length_m, rng))
+    seg = np.diff(path, axis=0)
+    seg_len = np.hypot(seg[:, 0], seg[:, 1])
+    keep = seg_len > 1e-9
+    path = np.vstack([path[:1], path[1:][keep]])
+    seg = np.diff(path, axis=0)
+    seg_len = np.hypot(seg[:, 0], seg[:, 1])
+    cum = np.concatenate([[0.0], np.cumsum(seg_len)])
+    px, py = path[:, 0].tolist(), path[:, 1].tolist()
+    ux, uy = (seg[:, 0] / seg_len).tolist(), (seg[:, 1] / seg_len).tolist()
+    ln, cs = seg_len.tolist(), cum.tolist()
+    last = len(ln) - 1
+    # planned speed per target-path segment [m/s]
+    route_pos = cum[:-1] - EXTENSION_M + route_offset_m
+    plan_v = np.maximum(np.interp(route_pos, speed_profile.position_m, speed_profile.speed_mps),
+                        MIN_PLAN_SPEED_MPS).tolist()
+
+    s0 = start_s_m + EXTENSION_M
+    i = int(np.clip(np.searchsorted(cum, s0, side="right") - 1, 0, last))
+    f = s0 - cs[i]
+    x, y = px[i] + f * ux[i], py[i] + f * uy[i]
+    psi = math.atan2(uy[i], ux[i])
+    delta = 0.0
+    wheelbase, two_l = vehicle.wheelbase_m, 2.0 * vehicle.wheelbase_m
+    rate_max = math.radians(driver.steer_rate_max_dps) / vehicle.steering_ratio  # road wheel
+    tau, look_t, look_min = driver.steer_time_constant_s, driver.lookahead_time_s, \
+        driver.lookahead_min_m
+    ds = GRID_M
+    n = max(2, int(math.ceil(length_m / ds)) + 1)
+    psi0 = psi
+    out_delta, out_x, out_y = [0.0] * n, [0.0] * n, [0.0] * n
+    j = i
+    for node in range(n):
+        out_x[node], out_y[node] = x, y
         along = (x - px[i]) * ux[i] + (y - py[i]) * uy[i]
         while along > ln[i] and i < last:
             i += 1
             along = (x - px[i]) * ux[i] + (y - py[i]) * uy[i]
-        self._i = i
-        target = s[i] + along + max(self.lookahead_min, self.lookahead_time * v)
-        j = max(self._j, i)
-        while j < last and s[j + 1] < target:
+        v = plan_v[i]
+        target = cs[i] + along + max(look_min, look_t * v)
+        if j < i:
+            j = i
+        while j < last and cs[j + 1] < target:
             j += 1
-        self._j = j
-        f = target - s[j]
+        f = target - cs[j]
         dx = px[j] + f * ux[j] - x
         dy = py[j] + f * uy[j] - y
-        alpha = _atan2(dy, dx) - self.psi
-        while alpha > _PI:  # to (-pi, pi]: psi is kept continuous and may wind up
-            alpha -= _TWO_PI
-        while alpha <= -_PI:
-            alpha += _TWO_PI
-        command = _atan2(self._two_l * _sin(alpha), _hypot(dx, dy))
-        delta = self.delta
-        rate = (command - delta) / (self.tau if self.tau > 0 else self.step_s)
-        rate_max = self.rate_max
-        if rate > rate_max:
-            rate = rate_max
-        elif rate < -rate_max:
-            rate = -rate_max
-        if abs(delta + rate * self.step_s) > MAX_FRONT_WHEEL_ANGLE_RAD:
-            rate = (math.copysign(MAX_FRONT_WHEEL_ANGLE_RAD, delta + rate * self.step_s)
-                    - delta) / self.step_s
-        return delta, rate, v * _tan(delta) / self.wheelbase
-
-    def advance(self, v: float, yaw_rate: float, delta_rate: float) -> None:
-        """Apply the step's controls over one step (exact arc; the same integrator as DR)."""
-        self.x, self.y, self.psi = advance_arc(self.x, self.y, self.psi, v, yaw_rate,
-                                               self.step_s)
-        self.delta += delta_rate * self.step_s
+        alpha = (_atan2(dy, dx) - psi + _PI) % _TWO_PI - _PI
+        command = _atan2(two_l * _sin(alpha), _hypot(dx, dy))
+        dt = ds / v  # [s] time to cover this interval at the planned speed
+        if tau > 0:
+            command = command + (delta - command) * math.exp(-dt / tau)
+        step = command - delta
+        limit = rate_max * dt
+        if step > limit:
+            step = limit
+        elif step < -limit:
+            step = -limit
+        delta += step
+        if delta > MAX_FRONT_WHEEL_ANGLE_RAD:
+            delta = MAX_FRONT_WHEEL_ANGLE_RAD
+        elif delta < -MAX_FRONT_WHEEL_ANGLE_RAD:
+            delta = -MAX_FRONT_WHEEL_ANGLE_RAD
+        out_delta[node] = delta
+        x, y, psi = advance_arc(x, y, psi, 1.0, _tan(delta) / wheelbase, ds)
+    return DrivenPath(np.arange(n) * ds, np.array(out_delta), np.column_stack([out_x, out_y]),
+                      psi0, wheelbase, path)
 
 
 _atan2, _sin, _tan, _hypot = math.atan2, math.sin, math.tan, math.hypot

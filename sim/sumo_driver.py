@@ -1,5 +1,6 @@
 """The one module that talks to libsumo: it drives the ego along its route and reports, per step,
-its speed and route position. Everything else gets plain numbers from here.
+its speed and route position, a block of steps per call (so the per-step Python is a few lines).
+Everything else gets plain numbers from here.
 
 libsumo runs one simulation per process; :class:`SumoDriver` starts it and always closes it.
 """
@@ -7,6 +8,7 @@ libsumo runs one simulation per process; :class:`SumoDriver` starts it and alway
 from __future__ import annotations
 
 import tempfile
+from collections.abc import Callable
 from pathlib import Path
 from xml.sax.saxutils import quoteattr
 
@@ -100,16 +102,33 @@ class SumoDriver:
             libsumo.vehicle.setSpeed(EGO, speed_mps)
             self._last_speed_command = speed_mps
 
-    def step(self) -> tuple[float, float]:
-        """Advance one step; the ego's speed [m/s] and route position [m] at the step's end."""
-        libsumo.simulationStep()
+    def drive(self, k0: int, steps: int, stop_at_m: float, command_every: int,
+              target_speed: Callable[[float], float]) -> tuple[list[float], list[float]]:
+        """Advance up to ``steps`` steps, numbered from ``k0``; after each, read the ego's speed
+        [m/s] and route position [m]. Stops after the first step at or beyond ``stop_at_m``.
+        After a step k with k % ``command_every`` == 0 the target speed becomes
+        ``target_speed(position)``. Returns the speeds and positions read."""
+        step, speed, distance = (libsumo.simulationStep, libsumo.vehicle.getSpeed,
+                                 libsumo.vehicle.getDistance)
+        depart = self.depart_pos_m
+        speeds: list[float] = []
+        positions: list[float] = []
+        keep_speed, keep_position = speeds.append, positions.append
         try:
-            return (libsumo.vehicle.getSpeed(EGO),
-                    self.depart_pos_m + libsumo.vehicle.getDistance(EGO))
+            for k in range(k0, k0 + steps):
+                step()
+                keep_speed(speed(EGO))
+                pos = depart + distance(EGO)
+                keep_position(pos)
+                if pos >= stop_at_m:
+                    break
+                if k % command_every == 0:
+                    self.set_target_speed(target_speed(pos))
         except libsumo.TraCIException:
             raise ScenarioRunError(
                 f"SUMO removed the ego at t={libsumo.simulation.getTime():.2f} s (it reached the "
                 "end of its route or left the net before the run's end)") from None
+        return speeds, positions
 
     def _close_and_read_error(self) -> str:
         """Close SUMO (which flushes its error log), read the log's last line, clean up."""

@@ -84,3 +84,29 @@ def test_two_runs_with_one_seed_are_bit_identical_and_seeds_differ():
         assert np.array_equal(a.trace[key], b.trace[key], equal_nan=True), key
     assert a.metrics == b.metrics
     assert a.metrics != c.metrics
+
+
+@pytest.mark.parametrize(("block_steps", "overrides"), [
+    (1, {}),
+    (7, {"can.faults.nan_prob": 0.02, "can.faults.repeat_prob": 0.02,
+         "can.faults.out_of_order_prob": 0.02}),
+])
+def test_the_block_size_is_a_scheduling_detail(block_steps, overrides):
+    """Handing the localizers every step's frames as they arrive (block_steps=1) or each
+    second's (the default) gives the same run: the blocks are causal and the localizer's block
+    path computes what its frame-by-frame path does."""
+    from sim.closed_loop import BLOCK_STEPS, run_scenario
+    from sim.scenario import resolve
+    from sim.sensor_profile import load_profile
+
+    (sc,) = resolve([PAPER_SCENARIOS[3]])
+    profile = load_profile("paper", overrides)
+    every = ("heading_profile", "projection")
+    a = run_scenario(sc, profile, 3, localizers=every, block_steps=BLOCK_STEPS)
+    b = run_scenario(sc, profile, 3, localizers=every, block_steps=block_steps)
+    assert a.steps == b.steps
+    for key in a.trace:
+        assert np.allclose(a.trace[key], b.trace[key], rtol=0, atol=1e-9, equal_nan=True), key
+    for key in a.metrics:
+        assert a.metrics[key] == pytest.approx(b.metrics[key], abs=1e-9), key
+    assert a.counters == b.counters

@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from sim.can_bus import CanSignalChannel
+from sim.can_bus import CanBus
 from sim.gps_receiver import GpsReceiver
 from sim.sensor_profile import CanSignalModel, GpsModel
 
@@ -19,18 +19,26 @@ def model(**kw) -> CanSignalModel:
     return dataclasses.replace(base, **kw)
 
 
-def collect(channel: CanSignalChannel, true_value: float, steps: int) -> list[tuple[int, float]]:
+def channel(m: CanSignalModel, rng: np.random.Generator) -> CanBus:
+    """A bus carrying one signal."""
+    return CanBus([m], STEP, [rng])
+
+
+def collect(bus: CanBus, true_value: float, steps: int,
+            block: int = 100) -> list[tuple[int, float]]:
+    """(step received, value) of every frame of the bus's first signal over ``steps`` steps of
+    a constant true value (the same for every signal)."""
     out = []
-    for k in range(steps):
-        value = channel.step(k, true_value)
-        if value is not None:
-            out.append((k, value))
+    for k0 in range(0, steps, block):
+        n = min(block, steps - k0)
+        received, signal, values = bus.block(k0, np.full((n, len(bus.models)), true_value))
+        first = signal == 0
+        out += zip(received[first].tolist(), values[first].tolist(), strict=True)
     return out
 
 
 def test_bias_scale_and_noise_statistics_match_the_profile():
-    ch = CanSignalChannel(model(bias=0.1, scale_error=0.02, noise_std=0.05), "yaw_rate_dps",
-                          STEP, np.random.default_rng(1))
+    ch = channel(model(bias=0.1, scale_error=0.02, noise_std=0.05), np.random.default_rng(1))
     values = np.array([v for _, v in collect(ch, 10.0, 200_000)])
     assert values.mean() == pytest.approx(10.0 * 1.02 + 0.1, abs=0.05 * 4 / math.sqrt(2e5))
     assert values.std() == pytest.approx(0.05, rel=0.01)
@@ -38,8 +46,7 @@ def test_bias_scale_and_noise_statistics_match_the_profile():
 
 def test_quantization_puts_every_value_on_the_lsb_grid():
     lsb = 0.04394
-    ch = CanSignalChannel(model(noise_std=1.0, lsb=lsb), "steering_wheel_angle_deg", STEP,
-                          np.random.default_rng(2))
+    ch = channel(model(noise_std=1.0, lsb=lsb), np.random.default_rng(2))
     values = np.array([v for _, v in collect(ch, 3.3, 5000)])
     codes = values / lsb
     assert np.allclose(codes, np.round(codes), atol=1e-9)
@@ -47,31 +54,38 @@ def test_quantization_puts_every_value_on_the_lsb_grid():
 
 
 def test_quantization_of_a_constant_rounds_to_the_nearest_code():
-    ch = CanSignalChannel(model(lsb=0.5), "yaw_rate_dps", STEP, np.random.default_rng(0))
+    ch = channel(model(lsb=0.5), np.random.default_rng(0))
     assert {v for _, v in collect(ch, 1.3, 10)} == {1.5}
 
 
 def test_rate_sets_the_frame_cycle_and_latency_delays_delivery():
-    ch = CanSignalChannel(model(rate_hz=50.0, latency_s=0.03), "vehicle_speed_kph", STEP,
-                          np.random.default_rng(0))
+    ch = channel(model(rate_hz=50.0, latency_s=0.03), np.random.default_rng(0))
     steps = [k for k, _ in collect(ch, 1.0, 100)]
     assert steps[:4] == [3, 5, 7, 9]  # sampled at 0, 2, 4, ... received 3 steps later
-    assert len(steps) == 49
+    assert len(steps) == 49  # the last frame sampled is still on its way
+
+
+@pytest.mark.parametrize("block", [1, 3, 7, 64])
+def test_frames_do_not_depend_on_how_the_steps_are_cut_into_blocks(block):
+    def frames(size):
+        ch = channel(model(rate_hz=50.0, latency_s=0.05, noise_std=0.2, lsb=0.01,
+                                    dropout_prob=0.1), np.random.default_rng(11))
+        return collect(ch, 2.0, 9000, size), ch.dropped[0]
+
+    assert frames(block) == frames(100)
 
 
 def test_dropout_rate_matches_the_profile():
-    ch = CanSignalChannel(model(dropout_prob=0.1), "yaw_rate_dps", STEP,
-                          np.random.default_rng(3))
+    ch = channel(model(dropout_prob=0.1), np.random.default_rng(3))
     n = 100_000
     received = len(collect(ch, 0.0, n))
-    assert ch.dropped + received == n
-    assert ch.dropped / n == pytest.approx(0.1, abs=0.005)
+    assert ch.dropped[0] + received == n
+    assert ch.dropped[0] / n == pytest.approx(0.1, abs=0.005)
 
 
 def test_same_seed_same_frames_different_seed_different_frames():
     def frames(seed):
-        ch = CanSignalChannel(model(noise_std=0.1, dropout_prob=0.05), "yaw_rate_dps", STEP,
-                              np.random.default_rng(seed))
+        ch = channel(model(noise_std=0.1, dropout_prob=0.05), np.random.default_rng(seed))
         return collect(ch, 2.0, 3000)
 
     assert frames(7) == frames(7)
@@ -89,10 +103,11 @@ def gps_errors(model: GpsModel, n: int, seed: int = 0) -> np.ndarray:
     to_xy = pyproj.Transformer.from_crs("EPSG:4326", pyproj.CRS.from_proj4(PROJ),
                                         always_xy=True).transform
     out = []
-    for _ in range(n):
-        lat, lon = rx.fix(100.0, -50.0)
+    for k0 in range(0, n, 7):  # a few fixes per call, as the loop's blocks hand them
+        m = min(7, n - k0)
+        lat, lon = rx.fixes(np.full(m, 100.0), np.full(m, -50.0))
         x, y = to_xy(lon, lat)
-        out.append((x - 100.0, y + 50.0))
+        out += zip(x - 100.0, y + 50.0, strict=True)
     return np.asarray(out)
 
 
@@ -110,3 +125,23 @@ def test_gps_error_std_and_correlation_match_the_profile():
     lag1 = np.mean(e[1:] * e[:-1]) / np.var(e)
     assert lag1 == pytest.approx(math.exp(-0.1 / tau) * markov**2 / (markov**2 + white**2),
                                  abs=0.02)
+
+
+def test_a_shared_bus_delivers_each_signal_as_its_own_bus_would_by_step_then_signal():
+    models = [model(rate_hz=50.0, latency_s=0.02, noise_std=0.1, lsb=0.01, dropout_prob=0.05),
+              model(rate_hz=100.0, latency_s=0.01, noise_std=0.2),
+              model(rate_hz=20.0, latency_s=0.0, lsb=0.5, bias=0.3)]
+    truth = np.random.default_rng(9).normal(size=(3000, 3))
+    shared = CanBus(models, STEP, [np.random.default_rng(i) for i in range(3)])
+    alone = [CanBus([m], STEP, [np.random.default_rng(i)]) for i, m in enumerate(models)]
+    got, want = [], []
+    for k0 in range(0, 3000, 37):
+        block = truth[k0:k0 + 37]
+        steps, signal, value = shared.block(k0, block)
+        got += zip(steps.tolist(), signal.tolist(), value.tolist(), strict=True)
+        for j, bus in enumerate(alone):
+            s, _, v = bus.block(k0, block[:, j:j + 1])
+            want += [(k, j, x) for k, x in zip(s.tolist(), v.tolist(), strict=True)]
+    assert got == sorted(want, key=lambda f: (f[0], f[1]))
+    assert shared.dropped == [bus.dropped[0] for bus in alone]
+    assert shared.dropped[0] > 0
