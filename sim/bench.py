@@ -4,7 +4,7 @@
 - full loop: µs per step of SUMO + truth + sensors + localizer + logging;
 - localizer alone: µs per step feeding a fresh localizer the same run's speed, steering and yaw
   rate (3 frames a step) and GPS outputs, in the loop's blocks;
-- ratio full / bare;
+- ratio full / bare (best of :data:`ROUNDS` alternated measurements each);
 - all six paper scenarios end to end in a fresh process (nets cached), wall time.
 """
 
@@ -16,6 +16,9 @@ import time
 from pathlib import Path
 
 import numpy as np
+
+ROUNDS = 5  # bare / full measurements, alternated
+SHORT_BLOCK_STEPS = 10  # the loop's cost with 0.1 s blocks, for comparison
 
 
 def _localizer_alone_us(result, block_steps: int) -> float:
@@ -73,17 +76,22 @@ def run_bench(scenario_name: str, profile_name: str, scenarios_dir: Path | None)
     (sc,) = scenario_mod.resolve([scenario_name], scenarios_dir)
     net = build_net(sc.geometry)
     edges = route_edges(net, sc.route_edges, sc.route_from, sc.route_to, sc.path)
-    run_scenario(sc, profile)  # warm-up: imports, caches
-    runs = [run_scenario(sc, profile) for _ in range(3)]
-    best = min(runs, key=lambda r: r.loop_s)
-    full_us = best.loop_s / best.steps * 1e6
+    best = run_scenario(sc, profile)  # warm-up: imports, caches
     veh = profile.vehicle
     route = route_file_xml(edges, sc.lane, sc.depart_pos_m,
                            sc.speed_profile.at(sc.depart_pos_m), veh.length_m,
                            veh.max_accel_mps2, veh.max_decel_mps2)
     mean_speed = float(np.mean(best.trace["speed"]))
-    bare_us = min(bare_stepping_us(net, route, profile.step_s, best.steps, mean_speed)
-                  for _ in range(3))
+    # bare and full alternate, best of each: a shared machine's speed drifts over seconds
+    bare_us = full_us = short_us = float("inf")
+    for _ in range(ROUNDS):
+        bare_us = min(bare_us, bare_stepping_us(net, route, profile.step_s, best.steps,
+                                                mean_speed))
+        run = run_scenario(sc, profile)
+        if run.loop_s / run.steps * 1e6 < full_us:
+            best, full_us = run, run.loop_s / run.steps * 1e6
+        short = run_scenario(sc, profile, block_steps=SHORT_BLOCK_STEPS)
+        short_us = min(short_us, short.loop_s / short.steps * 1e6)
     loc_us = min(_localizer_alone_us(best, BLOCK_STEPS) for _ in range(3))
 
     script = Path(sys.executable).parent / "arcloc"  # the console script, as a user runs it
@@ -104,8 +112,10 @@ def run_bench(scenario_name: str, profile_name: str, scenarios_dir: Path | None)
     print(f"  bare libsumo stepping (step + 2 getters): {bare_us:8.2f} us/step")
     print(f"  full closed loop:                         {full_us:8.2f} us/step")
     print(f"  localizer alone (3 CAN frames + fixes):   {loc_us:8.2f} us/step")
-    print(f"  (truth, sensors and localizers take {BLOCK_STEPS} steps per numpy call)")
     print(f"  ratio full / bare:                        {full_us / bare_us:8.2f}")
+    print(f"  (truth, sensors and localizers take {BLOCK_STEPS} steps per numpy call; with "
+          f"{SHORT_BLOCK_STEPS}: {short_us:.2f} us/step, ratio {short_us / bare_us:.2f})")
+    print(f"  once per run, before the loop: the driver's path, {best.plan_s * 1e3:.1f} ms")
     print(f"all paper scenarios, fresh process, nets cached, no plots: {wall_no_plots:.2f} s wall")
     print(f"                                            with plots:    {wall_plots:.2f} s wall")
     return 0

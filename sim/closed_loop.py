@@ -64,6 +64,7 @@ class RunResult:
     counters: dict[str, int] = field(default_factory=dict)
     steps: int = 0
     loop_s: float = 0.0                # [s] wall time of the loop (SUMO started, not closed)
+    plan_s: float = 0.0                # [s] wall time of driving the driver's path (before it)
     frames: list[tuple[float, str, float]] | None = None  # CAN frames fed, if recorded
     localizers: tuple[str, ...] = ("arc_length",)  # the localizers run, the paper's first
 
@@ -110,7 +111,7 @@ def step_budget(scenario: Scenario, speed_profile: SpeedProfile, step_s: float) 
     """An upper bound on the steps the run may take [-]: twice the profile's travel time plus
     60 s, so a stuck ego fails instead of hanging."""
     p = np.linspace(scenario.depart_pos_m, scenario.run_end_m, 2000)
-    v = np.maximum([speed_profile.at(q) for q in p], 0.5)
+    v = np.maximum(np.interp(p, speed_profile.position_m, speed_profile.speed_mps), 0.5)
     travel_s = float(np.sum(np.diff(p) / v[1:]))
     return int((2.0 * travel_s + 60.0) / step_s)
 
@@ -154,6 +155,7 @@ def run_scenario(scenario: Scenario, profile: SensorProfile, seed: int = 0,
     bus = CanBus([profile.can[name] for name in CAN_SIGNALS], dt, rng_can)
     # the bus's signal index -> the localizer's signal code
     bus_code = np.array([SIGNAL_CODES[signal] for signal, _ in CAN_SIGNALS.values()])
+    same_codes = bus_code.tolist() == list(range(len(bus_code)))
     gps = GpsReceiver(profile.gps, chain.proj_parameter, dt, rng_gps)
     gps_every = gps.period_steps
     map_lonlat = perturbed_map(chain, variation, rng_map)
@@ -178,17 +180,21 @@ def run_scenario(scenario: Scenario, profile: SensorProfile, seed: int = 0,
     driver = SumoDriver(net_file, edges, scenario.lane, scenario.depart_pos_m,
                         speed_profile.at(scenario.depart_pos_m), dt, vehicle.length_m,
                         vehicle.max_accel_mps2, vehicle.max_decel_mps2)
+    t0 = time.perf_counter()
+    # The driver's path depends on the map and the planned speeds, not on SUMO: driven once,
+    # before the loop.
+    rear_axle = vehicle.front_bumper_to_rear_axle_m
+    plan = drive_path(chain.xy, scenario.depart_pos_m - rear_axle,
+                      run_end - scenario.depart_pos_m + PLAN_MARGIN_M, speed_profile,
+                      rear_axle, vehicle, profile.driver, rng_driver)
+    truth = BicycleTruth(plan, vehicle.wheelbase_m, dt)
+    plan_s = time.perf_counter() - t0
     try:
         driver.start()
     except ScenarioRunError as exc:
         raise ScenarioRunError(f"{display_path(scenario.path)}: {exc}") from None
     with driver, _named_after(scenario):
-        t0 = time.perf_counter()  # the loop: the driver's path, then every step
-        rear_axle = vehicle.front_bumper_to_rear_axle_m
-        plan = drive_path(chain.xy, scenario.depart_pos_m - rear_axle,
-                          run_end - scenario.depart_pos_m + PLAN_MARGIN_M, speed_profile,
-                          rear_axle, vehicle, profile.driver, rng_driver)
-        truth = BicycleTruth(plan, vehicle.wheelbase_m, dt)
+        t0 = time.perf_counter()  # the loop: every step, SUMO included
         k = 0  # the first step not processed yet
         speeds: list[float] = []     # SUMO's speed and position from step k on
         positions: list[float] = []
@@ -212,10 +218,15 @@ def run_scenario(scenario: Scenario, profile: SensorProfile, seed: int = 0,
             pos = np.array(positions[:n])
             steps = np.arange(k, k + n)
             tr = truth.block(v)
-            true_values = (v[:n] * MPS_TO_KPH, tr.delta * ratio_deg,
-                           tr.delta_rate * ratio_deg, tr.yaw_rate * RAD_TO_DEG)
-            f_steps, f_signal, f_value = bus.block(k, np.column_stack(true_values))
-            f_code = bus_code[f_signal]
+            signals = {"vehicle_speed": (v[:n], MPS_TO_KPH),  # SI value, to its CAN unit
+                       "steering_wheel_angle": (tr.delta, ratio_deg),
+                       "steering_wheel_rate": (tr.delta_rate, ratio_deg),
+                       "yaw_rate": (tr.yaw_rate, RAD_TO_DEG)}
+            true_values = np.empty((n, len(CAN_SIGNALS)))  # the bus's signals, CAN units
+            for j, name in enumerate(CAN_SIGNALS):
+                np.multiply(*signals[name], out=true_values[:, j])
+            f_steps, f_signal, f_value = bus.block(k, true_values)
+            f_code = f_signal if same_codes else bus_code[f_signal]
             if faults is not None:
                 delivered, f_steps, f_code, f_value = faults.apply(f_steps, f_code, f_value)
             else:
@@ -286,5 +297,5 @@ def run_scenario(scenario: Scenario, profile: SensorProfile, seed: int = 0,
         counters["can_injected_late"] = faults.late_frames
     return RunResult(scenario, profile, seed, chain, trace, gps_table,
                      np.asarray(localizer.map_xy, float), localizer.reference_lat,
-                     localizer.reference_lon, metrics, counters, k, loop_s, frames,
-                     (PAPER_LOCALIZER, *extra_names))
+                     localizer.reference_lon, metrics, counters, steps=k, loop_s=loop_s,
+                     plan_s=plan_s, frames=frames, localizers=(PAPER_LOCALIZER, *extra_names))

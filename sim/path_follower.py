@@ -16,7 +16,6 @@ import math
 
 import numpy as np
 
-from localizer.kinematics import advance_arc
 from sim.sensor_profile import DriverModel, VehicleModel
 from sim.speed_profile import SpeedProfile
 
@@ -144,7 +143,15 @@ def drive_path(centerline_xy: np.ndarray, start_s_m: float, length_m: float,
     # planned speed per target-path segment [m/s]
     route_pos = cum[:-1] - EXTENSION_M + route_offset_m
     plan_v = np.maximum(np.interp(route_pos, speed_profile.position_m, speed_profile.speed_mps),
-                        MIN_PLAN_SPEED_MPS).tolist()
+                        MIN_PLAN_SPEED_MPS)
+    ds = GRID_M
+    # per target-path segment, from its planned speed: look-ahead [m], the part of the steering
+    # command not yet reached after one node (first-order lag over ds / v), the rate limit [rad]
+    look = np.maximum(driver.lookahead_min_m, driver.lookahead_time_s * plan_v).tolist()
+    tau = driver.steer_time_constant_s
+    lag = (np.exp(-ds / (plan_v * tau)) if tau > 0 else np.zeros_like(plan_v)).tolist()
+    rate_max = math.radians(driver.steer_rate_max_dps) / vehicle.steering_ratio  # road wheel
+    limit = (rate_max * ds / plan_v).tolist()
 
     s0 = start_s_m + EXTENSION_M
     i = int(np.clip(np.searchsorted(cum, s0, side="right") - 1, 0, last))
@@ -153,22 +160,19 @@ def drive_path(centerline_xy: np.ndarray, start_s_m: float, length_m: float,
     psi = math.atan2(uy[i], ux[i])
     delta = 0.0
     wheelbase, two_l = vehicle.wheelbase_m, 2.0 * vehicle.wheelbase_m
-    rate_max = math.radians(driver.steer_rate_max_dps) / vehicle.steering_ratio  # road wheel
-    tau, look_t, look_min = driver.steer_time_constant_s, driver.lookahead_time_s, \
-        driver.lookahead_min_m
-    ds = GRID_M
+    lock = MAX_FRONT_WHEEL_ANGLE_RAD
     n = max(2, int(math.ceil(length_m / ds)) + 1)
     psi0 = psi
     out_delta, out_x, out_y = [0.0] * n, [0.0] * n, [0.0] * n
     j = i
     for node in range(n):
-        out_x[node], out_y[node] = x, y
+        out_x[node] = x
+        out_y[node] = y
         along = (x - px[i]) * ux[i] + (y - py[i]) * uy[i]
         while along > ln[i] and i < last:
             i += 1
             along = (x - px[i]) * ux[i] + (y - py[i]) * uy[i]
-        v = plan_v[i]
-        target = cs[i] + along + max(look_min, look_t * v)
+        target = cs[i] + along + look[i]
         if j < i:
             j = i
         while j < last and cs[j + 1] < target:
@@ -178,26 +182,28 @@ def drive_path(centerline_xy: np.ndarray, start_s_m: float, length_m: float,
         dy = py[j] + f * uy[j] - y
         alpha = (_atan2(dy, dx) - psi + _PI) % _TWO_PI - _PI
         command = _atan2(two_l * _sin(alpha), _hypot(dx, dy))
-        dt = ds / v  # [s] time to cover this interval at the planned speed
-        if tau > 0:
-            command = command + (delta - command) * math.exp(-dt / tau)
-        step = command - delta
-        limit = rate_max * dt
-        if step > limit:
-            step = limit
-        elif step < -limit:
-            step = -limit
+        step = (command - delta) * (1.0 - lag[i])
+        if step > limit[i]:
+            step = limit[i]
+        elif step < -limit[i]:
+            step = -limit[i]
         delta += step
-        if delta > MAX_FRONT_WHEEL_ANGLE_RAD:
-            delta = MAX_FRONT_WHEEL_ANGLE_RAD
-        elif delta < -MAX_FRONT_WHEEL_ANGLE_RAD:
-            delta = -MAX_FRONT_WHEEL_ANGLE_RAD
+        if delta > lock:
+            delta = lock
+        elif delta < -lock:
+            delta = -lock
         out_delta[node] = delta
-        x, y, psi = advance_arc(x, y, psi, 1.0, _tan(delta) / wheelbase, ds)
+        # advance_arc over ds at curvature tan(delta)/l, inlined (one node per metre)
+        dpsi = _tan(delta) / wheelbase * ds
+        half = 0.5 * dpsi
+        chord = ds if -1e-9 < dpsi < 1e-9 else ds * _sin(half) / half
+        x += chord * _cos(psi + half)
+        y += chord * _sin(psi + half)
+        psi += dpsi
     return DrivenPath(np.arange(n) * ds, np.array(out_delta), np.column_stack([out_x, out_y]),
                       psi0, wheelbase, path)
 
 
-_atan2, _sin, _tan, _hypot = math.atan2, math.sin, math.tan, math.hypot
+_atan2, _sin, _cos, _tan, _hypot = math.atan2, math.sin, math.cos, math.tan, math.hypot
 _PI = math.pi
 _TWO_PI = 2.0 * math.pi
