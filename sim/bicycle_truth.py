@@ -8,9 +8,9 @@ position advanced over the step by the exact arc of the localizer's dead reckoni
 CAN signals synthesized from (v, δ, ω) integrate back to this truth to rounding, whichever heading
 source the dead reckoning uses (the closure test).
 
-Everything is vectorized over the block with numpy; positions accumulate with ``np.cumsum``,
-which adds in order, so the result does not depend on how the run is cut into blocks beyond
-rounding.
+Everything is vectorized over the block with numpy; positions accumulate with
+``np.add.accumulate`` (cumsum), which adds in order, so the result does not depend on how the
+run is cut into blocks beyond rounding.
 """
 
 from __future__ import annotations
@@ -22,6 +22,9 @@ import numpy as np
 from sim.path_follower import DrivenPath
 
 MIN_STEP_DISTANCE_M = 1e-9  # [m] below this a step's curvature is read off the path instead
+# np.cumsum / ndarray.min without their Python wrappers (~2 µs a call on short arrays)
+_accumulate = np.add.accumulate
+_min = np.minimum.reduce
 
 
 class TruthBlock(NamedTuple):
@@ -57,10 +60,10 @@ class BicycleTruth:
         sigma = np.empty(n + 2)  # σ_0 .. σ_{n+1}, summed in order from the carried σ_0
         sigma[0] = self.sigma
         sigma[1:] = ds
-        np.cumsum(sigma, out=sigma)
+        _accumulate(sigma, out=sigma)
         psi = self.path.heading(sigma)
         dpsi = psi[1:] - psi[:-1]                # n + 1 steps
-        if ds.min() > MIN_STEP_DISTANCE_M:
+        if _min(ds) > MIN_STEP_DISTANCE_M:
             kappa = dpsi / ds
         else:  # standing still: the path's curvature; the heading does not move
             moving = ds > MIN_STEP_DISTANCE_M
@@ -78,8 +81,8 @@ class BicycleTruth:
         x[0], y[0] = self.x, self.y
         np.multiply(chord, np.cos(mid), out=x[1:])
         np.multiply(chord, np.sin(mid), out=y[1:])
-        np.cumsum(x, out=x)
-        np.cumsum(y, out=y)
+        _accumulate(x, out=x)
+        _accumulate(y, out=y)
         self.sigma = float(sigma[n])
         self.x, self.y = float(x[n]), float(y[n])
         return TruthBlock(x[:n], y[:n], psi[:n], delta[:n], (delta[1:] - delta[:-1]) / dt,

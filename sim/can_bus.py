@@ -56,7 +56,8 @@ class CanBus:
         return (step received, signal index, value) of the frames received in those steps,
         in arrival order. A frame sampled at step k is received at step k + latency steps."""
         n, c = true_values.shape
-        noise = np.full((n, c), np.nan)  # bias + noise where a sample is kept, NaN elsewhere
+        noise = np.empty((n, c))  # bias + noise where a sample is kept, NaN elsewhere
+        noise.fill(np.nan)
         for j, stream in enumerate(self._streams):
             period = self.period_steps[j]
             first = (-k0) % period
@@ -79,10 +80,10 @@ class CanBus:
             table = table[:n]
         else:
             table = value
-        flat = table.ravel()
-        index = np.flatnonzero(~np.isnan(flat))  # a frame
-        step, signal = np.divmod(index, c)
-        return step + k0, signal, flat[index]
+        frame = ~np.isnan(table)
+        step, signal = frame.nonzero()  # in row-major order: by step, then signal
+        step += k0
+        return step, signal, table[frame]
 
     @property
     def dropped(self) -> list[int]:

@@ -100,7 +100,7 @@ class DrivenPath:
         # w >= -ds/2: truncation toward zero keeps the index >= 0
         w = np.asarray(sigma, float) - 0.5 * self.spacing_m  # from the first midpoint [m]
         i = np.minimum((w * (1.0 / self.spacing_m)).astype(np.intp), self._last)
-        return self._table[i], w - i * self.spacing_m
+        return self._table.take(i, axis=0), w - i * self.spacing_m
 
     def heading(self, sigma: np.ndarray) -> np.ndarray:
         """ψ [rad] at travelled distances ``sigma`` [m] (unwrapped, continuous)."""
