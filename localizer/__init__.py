@@ -15,6 +15,11 @@ Online API — one localizer per drive::
     loc.feed_can(t, YAW_RATE, 3.2)            # one CAN frame, CAN units
     out = loc.feed_can_frames(ts, codes, vs)  # many frames at once (codes: SIGNAL_CODES),
                                               # same result; out: FrameEstimates per frame
+    frames, fixes = loc.feed_block(ts, codes, vs, gps_at, gps_t, gps_lat, gps_lon, gps_valid)
+                                              # frames and GPS outputs in one call; gps_at[j]:
+                                              # frames arriving before output j; same result
+                                              # as feeding them in that order; FrameEstimates
+                                              # after each frame and after each output
     loc.mm_x, loc.mm_y, loc.dr_x, loc.dr_y    # plain attributes [m], NaN before the outage
     loc.estimate()                            # Estimate named tuple, incl. lat/lon
 

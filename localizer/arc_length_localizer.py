@@ -24,7 +24,10 @@ displacement since the end was reached, and ``end_of_map`` is True.
 Blocks of frames (:meth:`ArcLengthLocalizer.feed_can_frames`) give exactly what feeding them one
 by one gives. Before the outage the arrays are only copied and folded into the held values when
 needed; in the outage the dead reckoning is vectorized (:mod:`localizer.frame_block`) and only
-the batch ends run in Python.
+the batch ends run in Python. :meth:`ArcLengthLocalizer.feed_block` takes the GPS outputs of the
+block too (what the simulation hands over each second): before the outage the frames are stored
+once and the fixes appended in a short loop, the GPS timeout checked at the outputs; in the
+outage the frames go in one vectorized pass and the outputs are only counted.
 """
 
 from __future__ import annotations
@@ -100,7 +103,8 @@ class ArcLengthLocalizer:
     fixes before the outage), ``fixes_after_outage_count``.
 
     Frames come one at a time (:meth:`feed_can`) or as arrays (:meth:`feed_can_frames`,
-    vectorized, same result); the two can be mixed freely.
+    vectorized, same result), also together with the GPS outputs (:meth:`feed_block`); all
+    can be mixed freely.
     """
 
     def __init__(
@@ -292,6 +296,51 @@ class ArcLengthLocalizer:
         self.t = t_last
         nan, false = _constant_columns(n)
         return _new_tuple(FrameEstimates, (t_out, nan, nan, nan, nan, false))
+
+    def feed_block(
+        self,
+        t: np.ndarray,
+        code: np.ndarray,
+        value: np.ndarray,
+        gps_at: np.ndarray,
+        gps_t: np.ndarray,
+        gps_lat: np.ndarray,
+        gps_lon: np.ndarray,
+        gps_valid: np.ndarray,
+    ) -> tuple[FrameEstimates, FrameEstimates]:
+        """CAN frames (times [s], signal codes, values in CAN units) and GPS receiver outputs
+        (times [s], lat, lon [deg], validity) in one call. ``gps_at[j]`` is the number of this
+        call's CAN frames that arrive before GPS output j (non-decreasing, 0..len(t)); frames
+        and outputs otherwise keep their order. Same effect as feeding them in that arrival
+        order with :meth:`feed_can_frames` / :meth:`feed_gps`.
+
+        :return: the estimates (``t``, ``dr_x``, ``dr_y``, ``mm_x``, ``mm_y``, ``end_of_map``)
+            after each CAN frame and after each GPS output.
+        :raises ValueError: before anything is fed, for frame arrays as in
+            :meth:`feed_can_frames`, GPS arrays that are not 1-D of one length, and a
+            ``gps_at`` that is not integral, non-decreasing and within 0..len(t); otherwise
+            what the feeding in arrival order raises, with the same state.
+        """
+        if type(t) is not np.ndarray or t.dtype is not _F64:
+            t = np.asarray(t, dtype=_F64)
+        if type(value) is not np.ndarray or value.dtype is not _F64:
+            value = np.asarray(value, dtype=_F64)
+        code = np.asarray(code)
+        if code.dtype.kind not in "iu":
+            code = _as_codes(code)
+        if t.ndim != 1 or value.shape != t.shape or code.shape != t.shape:
+            raise ValueError("feed_block: t, code and value must be 1-D of equal length")
+        at, gps, valid = _gps_outputs(gps_at, gps_t, gps_lat, gps_lon, gps_valid, len(t))
+        if self._blocks_vectorized:  # fast paths for this class only
+            if self._in_outage:
+                return self._feed_block_in_outage(t, code, value, at, gps, valid)
+            # Before the first fix every frame is held (plain loop); an unknown code raises
+            # in the middle of the arrival order, which only the plain loop reproduces.
+            if self._fixes and codes_are_valid(code):
+                out = self._feed_block_before_outage(t, code, value, at, gps, valid)
+                if out is not None:
+                    return out
+        return self._feed_block_in_order(t, code, value, at, gps, valid)
 
     def feed(self, frame: CanFrame | GpsFix) -> None:
         """Dispatch a :class:`CanFrame` or a :class:`GpsFix`."""
@@ -736,6 +785,212 @@ class ArcLengthLocalizer:
             past = np.full(n, end_of_map)
         return FrameEstimates(t_after, dr_x, dr_y, mm_x, mm_y, past)
 
+    # ------------------------------------------------------------------ blocks with GPS
+
+    def _feed_block_in_order(
+        self,
+        t: np.ndarray,
+        code: np.ndarray,
+        value: np.ndarray,
+        at: list[int],
+        gps: tuple[np.ndarray, np.ndarray, np.ndarray],
+        valid: list[bool],
+    ) -> tuple[FrameEstimates, FrameEstimates]:
+        """:meth:`feed_block` as the plain alternating loop of :meth:`feed_can_frames` and
+        :meth:`feed_gps`: the reference, and the path wherever a fast one does not apply."""
+        frames: list[FrameEstimates] = []
+        rows: list[tuple] = []
+        start = 0
+        gps_t, gps_lat, gps_lon = (column.tolist() for column in gps)
+        for g, fix_t, lat, lon, fix_valid in zip(at, gps_t, gps_lat, gps_lon, valid, strict=True):
+            if g > start:
+                frames.append(self.feed_can_frames(t[start:g], code[start:g], value[start:g]))
+                start = g
+            self.feed_gps(fix_t, lat, lon, fix_valid)
+            rows.append((self.t, self.dr_x, self.dr_y, self.mm_x, self.mm_y, self.end_of_map))
+        if start < len(t) or not frames:
+            frames.append(self.feed_can_frames(t[start:], code[start:], value[start:]))
+        return _concat_estimates(frames), _estimates_of_rows(rows)
+
+    def _feed_block_before_outage(
+        self,
+        t: np.ndarray,
+        code: np.ndarray,
+        value: np.ndarray,
+        at: list[int],
+        gps: tuple[np.ndarray, np.ndarray, np.ndarray],
+        valid: list[bool],
+    ) -> tuple[FrameEstimates, FrameEstimates] | None:
+        """:meth:`feed_block` before the outage, at least one fix stored, valid codes.
+
+        The frames up to the first invalid output are stored once (as
+        :meth:`feed_can_frames` stores them), the valid fixes appended; then the outage
+        begins at the invalid output and the rest goes through :meth:`_feed_block_in_outage`.
+        None, with nothing changed, where a CAN frame might pass the GPS timeout: the caller
+        then takes the plain loop."""
+        n = len(t)
+        m = len(at)
+        k = valid.index(False) if False in valid else m  # the output that begins the outage
+        n_gps = at[k] if k < m else n  # frames before it
+        at_k = at[:k] if k < m else at
+        t_now = self.t  # not NaN: a fix is stored
+        if n_gps:
+            tg = t[:n_gps] if n_gps < n else t
+            vg = value[:n_gps] if n_gps < n else value
+            # The state's time after each frame, fixes aside: as in feed_can_frames.
+            finite = np.isfinite(vg)
+            if np.count_nonzero(finite) == n_gps:
+                t_out = np.fmax.accumulate(tg)
+            else:
+                t_out = np.fmax.accumulate(np.where(finite, tg, _NAN))
+            if not t_out[0] >= t_now:
+                np.fmax(t_out, t_now, out=t_out)
+            times = memoryview(t_out)  # Python floats, cheaper than indexing the array
+            t_end = times[n_gps - 1]
+        else:
+            t_out = times = None
+            t_end = t_now
+        timeout = self._gps_timeout_s
+        last = self._last_fix_t
+        taken: list[tuple[float, float, float]] = []
+        raise_from: list[tuple[int, float]] = []  # (frame, fix time): t_out[frame:] >= fix time
+        gps_state_t: list[float] = []  # the state's time after each output
+        gps_t, gps_lat, gps_lon = gps[0].tolist(), gps[1].tolist(), gps[2].tolist()
+        # One test for all coordinates (a NaN or an infinity, or an overflow, makes the sum
+        # non-finite; then each fix is tested).
+        isfinite = math.isfinite
+        all_finite = isfinite(sum(gps_lat) + sum(gps_lon))
+        # zip stops after output k - 1 (at_k); the gps lists run on.
+        for g, fix_t, lat, lon in zip(at_k, gps_t, gps_lat, gps_lon, strict=False):
+            before = times[g - 1] if g else t_now  # the state's time before output j, fixes aside
+            # No accepted frame before output j (t <= t_out) is past the timeout of the last
+            # fix before it: then none of them is. Else the plain loop (the exact frame).
+            if before - last > timeout:
+                return None
+            # feed_gps's test (a fix is stored): finite and newer than the last one.
+            if last < fix_t < _INF and (all_finite or (isfinite(lat) and isfinite(lon))):
+                taken.append((fix_t, lat, lon))
+                last = fix_t
+                if g < n_gps and times[g] < fix_t:
+                    raise_from.append((g, fix_t))
+            gps_state_t.append(before if before >= last else last)
+        if n_gps and t_end - last > timeout:
+            return None
+
+        # No timeout: the GPS phase part, as feed_can_frames and feed_gps would leave it.
+        if n_gps:
+            for g, fix_t in raise_from:  # frames after a fix newer than them: t is the fix's
+                tail = t_out[g:]
+                np.fmax(tail, fix_t, out=tail)
+            k_stored = self._stored_count
+            end = k_stored + n_gps
+            if end <= len(self._stored_t):
+                self._stored_t[k_stored:end] = tg
+                self._stored_code[k_stored:end] = code[:n_gps]
+                self._stored_value[k_stored:end] = vg
+                self._stored_count = end
+            else:
+                self._store(tg, code[:n_gps], vg)
+            nan, false = _constant_columns(n_gps)
+            frames = _new_tuple(FrameEstimates, (t_out, nan, nan, nan, nan, false))
+        else:
+            frames = self._no_frames()
+        self.t = t_end if t_end >= last else last
+        self.ignored_fix_count += k - len(taken)
+        if taken:
+            self._fixes.extend(taken)
+            self._last_fix_t = self.last_fix_t = last
+            if len(self._fixes) >= 2:
+                self.phase = PHASE_GPS
+            # The frames pending since the block's first fix (stored ones come after them).
+            pending = self._pending
+            if pending and pending[0][0] <= last:
+                held = self._held_at_fix
+                keep = 0
+                while keep < len(pending) and pending[keep][0] <= last:
+                    _t, name, held_value = pending[keep]
+                    held[name] = held_value
+                    keep += 1
+                del pending[:keep]
+        if k == m:
+            nan, false = _constant_columns(m)
+            gps_out = np.array(gps_state_t, dtype=_F64)
+            return frames, _new_tuple(FrameEstimates, (gps_out, nan, nan, nan, nan, false))
+
+        # Output k begins the outage (raises like feed_gps with < 2 fixes).
+        self._begin_outage(float(gps[0][k]))
+        rows = [(s, _NAN, _NAN, _NAN, _NAN, False) for s in gps_state_t]
+        rows.append((self.t, self.dr_x, self.dr_y, self.mm_x, self.mm_y, self.end_of_map))
+        rest_frames, rest_gps = self._feed_block_in_outage(
+            t[n_gps:],
+            code[n_gps:],
+            value[n_gps:],
+            [g - n_gps for g in at[k + 1 :]],
+            tuple(g[k + 1 :] for g in gps),
+            valid[k + 1 :],
+        )
+        return (
+            _concat_estimates([frames, rest_frames]),
+            _concat_estimates([_estimates_of_rows(rows), rest_gps]),
+        )
+
+    def _feed_block_in_outage(
+        self,
+        t: np.ndarray,
+        code: np.ndarray,
+        value: np.ndarray,
+        at: list[int],
+        gps: tuple[np.ndarray, np.ndarray, np.ndarray],
+        valid: list[bool],
+    ) -> tuple[FrameEstimates, FrameEstimates]:
+        """:meth:`feed_block` in the outage (valid codes): an output only counts if valid, so
+        the frames go in one pass, cut only at valid outputs (whose count must be right if a
+        frame raises); the outputs' estimates are those after the frames before them."""
+        n = len(t)
+        if at and not at[0]:  # outputs before the first frame: the state before the block
+            before = (self.t, self.dr_x, self.dr_y, self.mm_x, self.mm_y, self.end_of_map)
+        if True in valid:
+            if not codes_are_valid(code):
+                return self._feed_block_in_order(t, code, value, at, gps, valid)
+            parts: list[FrameEstimates] = []
+            start = 0
+            for g, fix_valid in zip(at, valid, strict=True):
+                if fix_valid:
+                    if g > start:
+                        chunk = (t[start:g], code[start:g], value[start:g])
+                        parts.append(self._feed_outage_frames(*chunk, True))
+                        start = g
+                    self.fixes_after_outage_count += 1
+            if start < n:
+                parts.append(self._feed_outage_frames(t[start:], code[start:], value[start:], True))
+            frames = _concat_estimates(parts) if parts else self._no_frames()
+        elif n:
+            frames = self._feed_outage_frames(t, code, value, True)
+        else:
+            frames = self._no_frames()
+        if not at:
+            return frames, _no_estimates()
+        if at[0]:  # every output comes after a frame
+            index = np.array(at, dtype=np.intp)
+            index -= 1
+            f_t, f_dr_x, f_dr_y, f_mm_x, f_mm_y, f_end = frames
+            gps_out = (
+                f_t[index],
+                f_dr_x[index],
+                f_dr_y[index],
+                f_mm_x[index],
+                f_mm_y[index],
+                f_end[index],
+            )
+            return frames, _new_tuple(FrameEstimates, gps_out)
+        columns = []
+        for column, first in zip(frames, before, strict=True):
+            ext = np.empty(n + 1, dtype=column.dtype)
+            ext[0] = first
+            ext[1:] = column
+            columns.append(ext[at])
+        return frames, _new_tuple(FrameEstimates, tuple(columns))
+
 
 def _as_codes(code: object) -> np.ndarray:
     """Signal codes (not of an integer dtype) as an integer array; a non-integral code becomes
@@ -765,3 +1020,54 @@ def _constant_columns(n: int) -> tuple[np.ndarray, np.ndarray]:
         if len(_constant_cache) < 256:
             _constant_cache[n] = columns
     return columns
+
+
+def _gps_outputs(
+    gps_at: object, gps_t: object, gps_lat: object, gps_lon: object, gps_valid: object, n: int
+) -> tuple[list[int], tuple[np.ndarray, np.ndarray, np.ndarray], list[bool]]:
+    """The GPS arguments of :meth:`ArcLengthLocalizer.feed_block`, checked: positions and
+    validity (bool(x) of each entry, as feed_gps sees it) as lists (cheaper to loop over),
+    (t [s], lat, lon [deg]) as float64 arrays."""
+    at = np.asarray(gps_at)
+    ft = np.asarray(gps_t, _F64)  # no copy for float64 arrays
+    lat = np.asarray(gps_lat, _F64)
+    lon = np.asarray(gps_lon, _F64)
+    valid = np.asarray(gps_valid, bool)
+    shape = at.shape
+    if (
+        len(shape) != 1
+        or ft.shape != shape
+        or lat.shape != shape
+        or lon.shape != shape
+        or valid.shape != shape
+    ):
+        raise ValueError("feed_block: gps_at and the GPS arrays must be 1-D of equal length")
+    positions = at.tolist()
+    if positions:
+        if at.dtype.kind not in "iu":
+            raise ValueError(f"feed_block: gps_at must be integers, got dtype {at.dtype}")
+        if not (positions == sorted(positions) and positions[0] >= 0 and positions[-1] <= n):
+            raise ValueError("feed_block: gps_at must be non-decreasing within 0..len(t)")
+    return positions, (ft, lat, lon), valid.tolist()
+
+
+def _no_estimates() -> FrameEstimates:
+    """Empty estimates (shared read-only arrays)."""
+    nan, false = _constant_columns(0)
+    return _new_tuple(FrameEstimates, (nan, nan, nan, nan, nan, false))
+
+
+def _estimates_of_rows(rows: list[tuple]) -> FrameEstimates:
+    """FrameEstimates from (t, dr_x, dr_y, mm_x, mm_y, end_of_map) rows."""
+    if not rows:
+        return _no_estimates()
+    a = np.array(rows, dtype=np.float64)
+    return FrameEstimates(a[:, 0], a[:, 1], a[:, 2], a[:, 3], a[:, 4], a[:, 5] != 0.0)
+
+
+def _concat_estimates(parts: list[FrameEstimates]) -> FrameEstimates:
+    """The estimates of consecutive parts, in order (the part itself if there is one)."""
+    nonempty = [p for p in parts if len(p.t)]
+    if len(nonempty) <= 1:
+        return nonempty[0] if nonempty else parts[0] if parts else _no_estimates()
+    return FrameEstimates(*(np.concatenate(columns) for columns in zip(*nonempty, strict=True)))

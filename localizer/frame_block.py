@@ -77,7 +77,7 @@ def codes_are_valid(code: np.ndarray) -> bool:
         return True
     # One cheap pass (~0.4 µs): the OR of all codes. A negative code sets the sign bit, one
     # beyond the highest code a higher bit (exact when the number of signals is a power of 2).
-    bits = int(np.bitwise_or.accumulate(code)[-1])
+    bits = int(np.bitwise_or.reduce(code))  # reduce: half the time of accumulate
     if 0 <= bits < _N_SIGNALS:
         return True
     if _N_SIGNALS & (_N_SIGNALS - 1) == 0:
