@@ -1,6 +1,7 @@
 """``arcloc bench``: speed figures for one drive, printed (never asserted in tests).
 
-- bare libsumo: µs per step of ``simulationStep`` + the two getters the loop reads;
+- bare libsumo: µs per step of ``simulationStep`` + the two getters the loop reads, for the same
+  drive (the loop's speed commands replayed at the same steps);
 - full loop: µs per step of SUMO + truth + sensors + localizer + logging;
 - localizer alone: µs per step feeding a fresh localizer the same run's speed, steering and yaw
   rate (3 frames a step) and GPS outputs, in the loop's blocks;
@@ -81,12 +82,11 @@ def run_bench(scenario_name: str, profile_name: str, scenarios_dir: Path | None)
     route = route_file_xml(edges, sc.lane, sc.depart_pos_m,
                            sc.speed_profile.at(sc.depart_pos_m), veh.length_m,
                            veh.max_accel_mps2, veh.max_decel_mps2)
-    mean_speed = float(np.mean(best.trace["speed"]))
     # bare and full alternate, best of each: a shared machine's speed drifts over seconds
     bare_us = full_us = short_us = float("inf")
     for _ in range(ROUNDS):
         bare_us = min(bare_us, bare_stepping_us(net, route, profile.step_s, best.steps,
-                                                mean_speed))
+                                                best.speed_commands))
         run = run_scenario(sc, profile)
         if run.loop_s / run.steps * 1e6 < full_us:
             best, full_us = run, run.loop_s / run.steps * 1e6
@@ -109,7 +109,8 @@ def run_bench(scenario_name: str, profile_name: str, scenarios_dir: Path | None)
     wall_plots = min(wall([]) for _ in range(2))
 
     print(f"drive: {sc.name}, profile {profile.name}, {best.steps} steps of {profile.step_s} s")
-    print(f"  bare libsumo stepping (step + 2 getters): {bare_us:8.2f} us/step")
+    print(f"  bare libsumo stepping (step + 2 getters):  {bare_us:8.2f} us/step"
+          f"   (the same drive: its {len(best.speed_commands)} speed commands replayed)")
     print(f"  full closed loop:                         {full_us:8.2f} us/step")
     print(f"  localizer alone (3 CAN frames + fixes):   {loc_us:8.2f} us/step")
     print(f"  ratio full / bare:                        {full_us / bare_us:8.2f}")

@@ -65,6 +65,7 @@ class RunResult:
     steps: int = 0
     loop_s: float = 0.0                # [s] wall time of the loop (SUMO started, not closed)
     plan_s: float = 0.0                # [s] wall time of driving the driver's path (before it)
+    speed_commands: list[tuple[int, float]] = field(default_factory=list)  # (after step, m/s)
     frames: list[tuple[float, str, float]] | None = None  # CAN frames fed, if recorded
     localizers: tuple[str, ...] = ("arc_length",)  # the localizers run, the paper's first
 
@@ -298,4 +299,5 @@ def run_scenario(scenario: Scenario, profile: SensorProfile, seed: int = 0,
     return RunResult(scenario, profile, seed, chain, trace, gps_table,
                      np.asarray(localizer.map_xy, float), localizer.reference_lat,
                      localizer.reference_lon, metrics, counters, steps=k, loop_s=loop_s,
-                     plan_s=plan_s, frames=frames, localizers=(PAPER_LOCALIZER, *extra_names))
+                     plan_s=plan_s, speed_commands=driver.speed_commands, frames=frames,
+                     localizers=(PAPER_LOCALIZER, *extra_names))

@@ -58,6 +58,7 @@ class SumoDriver:
                                                   length_m, max_accel_mps2, max_decel_mps2))
         self._last_speed_command = -1.0
         self._running = False
+        self.speed_commands: list[tuple[int, float]] = []  # (after step k, speed [m/s]) sent
 
     def __enter__(self) -> SumoDriver:
         if not self._running:
@@ -96,11 +97,14 @@ class SumoDriver:
         libsumo.vehicle.setLaneChangeMode(EGO, LANE_CHANGE_MODE_NONE)
         libsumo.vehicle.setSpeedMode(EGO, SPEED_MODE_PROFILE)
 
-    def set_target_speed(self, speed_mps: float) -> None:
-        """Command the ego's speed [m/s]; SUMO reaches it within the vType's accel limits."""
+    def set_target_speed(self, speed_mps: float) -> bool:
+        """Command the ego's speed [m/s]; SUMO reaches it within the vType's accel limits.
+        Returns whether the command was sent (not if it repeats the last one)."""
         if abs(speed_mps - self._last_speed_command) > 1e-3:
             libsumo.vehicle.setSpeed(EGO, speed_mps)
             self._last_speed_command = speed_mps
+            return True
+        return False
 
     def drive(self, k0: int, steps: int, stop_at_m: float, command_every: int,
               target_speed: Callable[[float], float]) -> tuple[list[float], list[float]]:
@@ -123,7 +127,9 @@ class SumoDriver:
                 if pos >= stop_at_m:
                     break
                 if k % command_every == 0:
-                    self.set_target_speed(target_speed(pos))
+                    command = target_speed(pos)
+                    if self.set_target_speed(command):
+                        self.speed_commands.append((k, command))
         except libsumo.TraCIException:
             raise ScenarioRunError(
                 f"SUMO removed the ego at t={libsumo.simulation.getTime():.2f} s (it reached the "
@@ -164,9 +170,10 @@ class SumoDriver:
 
 
 def bare_stepping_us(net_file: Path, route_xml: str, step_s: float, steps: int,
-                     speed_mps: float) -> float:
+                     speed_commands: list[tuple[int, float]]) -> float:
     """Benchmark: µs per step of plain libsumo stepping with the same two getters as the loop,
-    the ego held at ``speed_mps`` (so it stays on its route for ``steps`` steps)."""
+    driving the same drive: the loop's ``speed_commands`` (after step k, speed [m/s]) replayed
+    at the same steps."""
     import time
 
     import sumolib
@@ -179,19 +186,27 @@ def bare_stepping_us(net_file: Path, route_xml: str, step_s: float, steps: int,
                        "--no-warnings", "true", "--time-to-teleport", "-1"])
         try:
             libsumo.simulationStep()
+            libsumo.vehicle.setLaneChangeMode(EGO, LANE_CHANGE_MODE_NONE)
             libsumo.vehicle.setSpeedMode(EGO, SPEED_MODE_PROFILE)
-            libsumo.vehicle.setSpeed(EGO, speed_mps)
-            step, speed, dist = (libsumo.simulationStep, libsumo.vehicle.getSpeed,
-                                 libsumo.vehicle.getDistance)
-            done = 0
+            step, speed, dist, set_speed = (libsumo.simulationStep, libsumo.vehicle.getSpeed,
+                                            libsumo.vehicle.getDistance,
+                                            libsumo.vehicle.setSpeed)
+            # runs of steps between commands: the timed loop does nothing else
+            plan, k = [], 0
+            for k_cmd, v in speed_commands:
+                if k_cmd >= steps:
+                    break
+                plan.append((k_cmd + 1 - k, v))
+                k = k_cmd + 1
+            plan.append((steps - k, None))
             t0 = time.perf_counter()
-            try:
-                for done in range(1, steps + 1):  # noqa: B007 - counted for the average
+            for run, v in plan:
+                for _ in range(run):
                     step()
                     speed(EGO)
                     dist(EGO)
-            except libsumo.TraCIException:  # the ego arrived early
-                done -= 1
-            return (time.perf_counter() - t0) / max(done, 1) * 1e6
+                if v is not None:
+                    set_speed(EGO, v)
+            return (time.perf_counter() - t0) / steps * 1e6
         finally:
             libsumo.close()
