@@ -244,9 +244,9 @@ def run_scenario(scenario: Scenario, profile: SensorProfile, seed: int = 0,
             estimates = feed.block(steps, delivered, f_t, f_code, f_value, k + g_idx,
                                    (k + g_idx) * dt, g_lat, g_lon, g_valid)
             blocks.append((steps * dt, pos, tr.x, tr.y, tr.psi, v[:n], tr.delta, tr.yaw_rate,
-                           *estimates[0].T))
+                           *estimates[0]))
             if others:
-                extra_blocks.append(np.column_stack([e[:, 3:5] for e in estimates[1:]]))
+                extra_blocks.append(np.column_stack([f for e in estimates[1:] for f in e[3:5]]))
             if frames is not None:
                 frames.extend(zip(f_t.tolist(), [ALL_SIGNALS[c] for c in f_code.tolist()],
                                   f_value.tolist(), strict=True))
