@@ -730,22 +730,22 @@ class ArcLengthLocalizer:
             offsets_x = [offset_x]
             offsets_y = [offset_y]
             past_end = [end_of_map]
-            for d, x, y in zip(
-                block.distance_m[after].tolist(),
-                block.x[after].tolist(),
-                block.y[after].tolist(),
-                strict=True,
-            ):
-                was_past_end = matcher.end_of_map
-                px, py = matcher.advance(d - d0)
+            distances = block.distance_m[after].tolist()
+            lengths = [d - d_before for d, d_before in
+                       zip(distances, [d0, *distances[:-1]], strict=True)]
+            was_past_end = matcher.end_of_map
+            pxs, pys, past = matcher.advance_many(lengths)
+            for px, py, x, y, past_now in zip(pxs, pys, block.x[after].tolist(),
+                                              block.y[after].tolist(), past, strict=True):
                 if not was_past_end:  # past the end the offset stays (DR from the last vertex)
                     offset_x = px - x
                     offset_y = py - y
-                d0 = d
-                end_of_map = end_of_map or matcher.end_of_map
+                was_past_end = past_now
+                end_of_map = end_of_map or past_now
                 offsets_x.append(offset_x)
                 offsets_y.append(offset_y)
                 past_end.append(end_of_map)
+            d0 = distances[-1]
             self._batch_d0 = d0
             self._offset_x = offset_x
             self._offset_y = offset_y

@@ -137,6 +137,32 @@ class ArcLengthMatcher:
             self.leftover_beyond_end_m += leftover
         return x, y
 
+    def advance_many(self, lengths: list[float]) -> tuple[list[float], list[float], list[bool]]:
+        """:meth:`advance` for each batch arc length [m] in turn (one call for a block's batch
+        ends, the same arithmetic); the points (x, y) [m] and ``end_of_map`` after each."""
+        if not self._started:
+            raise RuntimeError("call start() before advance()")
+        xs: list[float] = []
+        ys: list[float] = []
+        ends: list[bool] = []
+        k, x, y, end_of_map, walk = self.segment_index, self.x, self.y, self.end_of_map, self._walk
+        for s in lengths:
+            if not s >= 0.0:  # also rejects NaN
+                self.segment_index, self.x, self.y, self.end_of_map = k, x, y, end_of_map
+                raise ValueError(f"batch arc length must be >= 0 and finite, got {s!r}")
+            if end_of_map:
+                self.leftover_beyond_end_m += s
+            elif s != 0.0:
+                k, x, y, leftover, end_reached = walk(k, x, y, s)
+                if end_reached:
+                    end_of_map = True
+                    self.leftover_beyond_end_m += leftover
+            xs.append(x)
+            ys.append(y)
+            ends.append(end_of_map)
+        self.segment_index, self.x, self.y, self.end_of_map = k, x, y, end_of_map
+        return xs, ys, ends
+
     def lookahead(self, s: float) -> tuple[float, float]:
         """Where :meth:`advance` would put the point for arc length ``s`` [m], without moving it.
 
