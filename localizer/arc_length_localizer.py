@@ -334,8 +334,19 @@ class ArcLengthLocalizer:
         if self._blocks_vectorized:  # fast paths for this class only
             if self._in_outage:
                 return self._feed_block_in_outage(t, code, value, at, gps, valid)
-            # Before the first fix every frame is held (plain loop); an unknown code raises
-            # in the middle of the arrival order, which only the plain loop reproduces.
+            if not self._fixes and at:
+                # Before the first fix every frame is held: the plain loop up to the first
+                # output, then the rest of the block as a block.
+                g = at[0]
+                head = self._feed_block_in_order(t[:g], code[:g], value[:g], at[:1],
+                                                 tuple(column[:1] for column in gps), valid[:1])
+                rest = self.feed_block(t[g:], code[g:], value[g:],
+                                       np.asarray(at[1:], dtype=np.intp) - g, gps[0][1:],
+                                       gps[1][1:], gps[2][1:], np.asarray(valid[1:], bool))
+                return (_concat_estimates([head[0], rest[0]]),
+                        _concat_estimates([head[1], rest[1]]))
+            # An unknown code raises in the middle of the arrival order, which only the plain
+            # loop reproduces.
             if self._fixes and codes_are_valid(code):
                 out = self._feed_block_before_outage(t, code, value, at, gps, valid)
                 if out is not None:
