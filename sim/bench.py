@@ -114,6 +114,10 @@ def run_bench(scenario_name: str, profile_name: str, scenarios_dir: Path | None)
     print(f"  full closed loop:                         {full_us:8.2f} us/step")
     print(f"  localizer alone (3 CAN frames + fixes):   {loc_us:8.2f} us/step")
     print(f"  ratio full / bare:                        {full_us / bare_us:8.2f}")
+    in_sumo_us = best.sumo_s / best.steps * 1e6
+    print(f"  the same split inside that run (immune to the machine's drift): SUMO steps "
+          f"{in_sumo_us:.2f} us/step, the rest {full_us - in_sumo_us:.2f}, ratio "
+          f"{full_us / in_sumo_us:.2f}")
     print(f"  (truth, sensors and localizers take {BLOCK_STEPS} steps per numpy call; with "
           f"{SHORT_BLOCK_STEPS}: {short_us:.2f} us/step, ratio {short_us / bare_us:.2f})")
     print(f"  once per run, before the loop: the driver's path, {best.plan_s * 1e3:.1f} ms")

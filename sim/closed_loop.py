@@ -39,7 +39,7 @@ RAD_TO_DEG = 180.0 / math.pi
 nan = math.nan
 PAPER_LOCALIZER = "arc_length"  # always run: the reference every other localizer is set against
 SPEED_COMMAND_PERIOD_S = 0.1  # [s] the driver updates SUMO's target speed at 10 Hz
-BLOCK_STEPS = 100  # steps the truth, sensors and localizers process per numpy call (1 s)
+BLOCK_STEPS = 500  # steps the truth, sensors and localizers process per numpy call (5 s)
 PLAN_MARGIN_M = 60.0  # [m] the driver's path is planned this far beyond the run's length
 # Per-step columns logged by the loop (net frame for the truth; converted afterwards).
 TRACE_FIELDS = ("t", "route_pos", "truth_x", "truth_y", "truth_psi", "speed",
@@ -64,6 +64,7 @@ class RunResult:
     counters: dict[str, int] = field(default_factory=dict)
     steps: int = 0
     loop_s: float = 0.0                # [s] wall time of the loop (SUMO started, not closed)
+    sumo_s: float = 0.0                # [s] the part of loop_s spent stepping SUMO (drive calls)
     plan_s: float = 0.0                # [s] wall time of driving the driver's path (before it)
     speed_commands: list[tuple[int, float]] = field(default_factory=list)  # (after step, m/s)
     frames: list[tuple[float, str, float]] | None = None  # CAN frames fed, if recorded
@@ -197,14 +198,17 @@ def run_scenario(scenario: Scenario, profile: SensorProfile, seed: int = 0,
     with driver, _named_after(scenario):
         t0 = time.perf_counter()  # the loop: every step, SUMO included
         k = 0  # the first step not processed yet
+        sumo_s = 0.0  # the part of the loop spent in SumoDriver.drive
         speeds: list[float] = []     # SUMO's speed and position from step k on
         positions: list[float] = []
         finished = False
         while not finished:
             # one sample beyond the block: the truth's steering rate looks one step ahead
             want = block_steps + 1 - len(speeds)
+            t_sumo = time.perf_counter()
             v_new, p_new = driver.drive(k + len(speeds), want, run_end, command_every,
                                         speed_profile.at)
+            sumo_s += time.perf_counter() - t_sumo
             speeds += v_new
             positions += p_new
             finished = positions[-1] >= run_end  # that last step is not part of the run
@@ -299,5 +303,5 @@ def run_scenario(scenario: Scenario, profile: SensorProfile, seed: int = 0,
     return RunResult(scenario, profile, seed, chain, trace, gps_table,
                      np.asarray(localizer.map_xy, float), localizer.reference_lat,
                      localizer.reference_lon, metrics, counters, steps=k, loop_s=loop_s,
-                     plan_s=plan_s, speed_commands=driver.speed_commands, frames=frames,
-                     localizers=(PAPER_LOCALIZER, *extra_names))
+                     sumo_s=sumo_s, plan_s=plan_s, speed_commands=driver.speed_commands,
+                     frames=frames, localizers=(PAPER_LOCALIZER, *extra_names))

@@ -173,3 +173,22 @@ def test_duplicate_vertices_are_removed_and_degenerate_maps_rejected() -> None:
     assert len(matcher.vertices_xy) == 2
     with pytest.raises(ValueError):
         ArcLengthMatcher(np.array([[1.0, 1.0], [1.0, 1.0]]))
+
+
+def test_advance_many_is_advance_batch_after_batch() -> None:
+    poly = np.array([[0.0, 0.0], [10.0, 0.0], [10.0, 7.0], [3.0, 12.0]])
+    lengths = [0.0, 2.5, 9.0, 0.0, 4.2, 6.1, 3.0, 0.7]  # crosses vertices, runs past the end
+    one, many = ArcLengthMatcher(poly), ArcLengthMatcher(poly)
+    one.start(1.0, 0.3)
+    many.start(1.0, 0.3)
+    expected = []
+    for s in lengths:
+        x, y = one.advance(s)
+        expected.append((x, y, one.end_of_map))
+    xs, ys, ends = many.advance_many(lengths)
+    assert list(zip(xs, ys, ends, strict=True)) == expected
+    assert (many.segment_index, many.x, many.y, many.end_of_map) == (
+        one.segment_index, one.x, one.y, one.end_of_map)
+    assert many.leftover_beyond_end_m == one.leftover_beyond_end_m > 0.0
+    with pytest.raises(ValueError):
+        many.advance_many([1.0, -0.5])
