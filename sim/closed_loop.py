@@ -206,12 +206,11 @@ def run_scenario(scenario: Scenario, profile: SensorProfile, seed: int = 0,
             # one sample beyond the block: the truth's steering rate looks one step ahead
             want = block_steps + 1 - len(speeds)
             t_sumo = time.perf_counter()
-            v_new, p_new = driver.drive(k + len(speeds), want, run_end, command_every,
-                                        speed_profile.at)
+            v_new, p_new, finished = driver.drive(k + len(speeds), want, run_end,
+                                                  command_every, speed_profile.at)
             sumo_s += time.perf_counter() - t_sumo
             speeds += v_new
-            positions += p_new
-            finished = positions[-1] >= run_end  # that last step is not part of the run
+            positions += p_new  # if finished, the last step is not part of the run
             if not finished and k + len(speeds) > budget:
                 raise ScenarioRunError(f"the ego did not reach run.end_m ({run_end:g} m) "
                                        f"within {budget * dt:.0f} s; it is at "

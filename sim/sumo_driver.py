@@ -107,34 +107,42 @@ class SumoDriver:
         return False
 
     def drive(self, k0: int, steps: int, stop_at_m: float, command_every: int,
-              target_speed: Callable[[float], float]) -> tuple[list[float], list[float]]:
+              target_speed: Callable[[float], float]
+              ) -> tuple[list[float], list[float], bool]:
         """Advance up to ``steps`` steps, numbered from ``k0``; after each, read the ego's speed
         [m/s] and route position [m]. Stops after the first step at or beyond ``stop_at_m``.
         After a step k with k % ``command_every`` == 0 the target speed becomes
-        ``target_speed(position)``. Returns the speeds and positions read."""
+        ``target_speed(position)``. Returns the speeds and positions read, and whether the ego
+        reached ``stop_at_m``."""
         step, speed, distance = (libsumo.simulationStep, libsumo.vehicle.getSpeed,
                                  libsumo.vehicle.getDistance)
         depart = self.depart_pos_m
+        stop = stop_at_m - depart  # compared with SUMO's distance: no addition per step
         speeds: list[float] = []
-        positions: list[float] = []
-        keep_speed, keep_position = speeds.append, positions.append
+        distances: list[float] = []
+        keep_speed, keep_distance = speeds.append, distances.append
+        k, end = k0, k0 + steps
         try:
-            for k in range(k0, k0 + steps):
-                step()
-                keep_speed(speed(EGO))
-                pos = depart + distance(EGO)
-                keep_position(pos)
-                if pos >= stop_at_m:
-                    break
-                if k % command_every == 0:
-                    command = target_speed(pos)
+            while k < end:
+                # the steps up to and including the next command step, then the command
+                run = min(end, k + (-k) % command_every + 1) - k
+                for _ in range(run):
+                    step()
+                    keep_speed(speed(EGO))
+                    d = distance(EGO)
+                    keep_distance(d)
+                    if d >= stop:
+                        return speeds, [depart + d for d in distances], True
+                k += run
+                if (k - 1) % command_every == 0:
+                    command = target_speed(depart + distances[-1])
                     if self.set_target_speed(command):
-                        self.speed_commands.append((k, command))
+                        self.speed_commands.append((k - 1, command))
         except libsumo.TraCIException:
             raise ScenarioRunError(
                 f"SUMO removed the ego at t={libsumo.simulation.getTime():.2f} s (it reached the "
                 "end of its route or left the net before the run's end)") from None
-        return speeds, positions
+        return speeds, [depart + d for d in distances], False
 
     def _close_and_read_error(self) -> str:
         """Close SUMO (which flushes its error log), read the log's last line, clean up."""
