@@ -229,16 +229,20 @@ class ArcLengthLocalizer:
             self.phase = PHASE_GPS
         if not t <= self.t:
             self.t = float(t)
-        # Frames up to the fix's time become the values held at the fix (ZOH).
+        if self._pending and self._pending[0][0] <= t:
+            self._hold_pending_up_to(t)
+
+    def _hold_pending_up_to(self, t_fix: float) -> None:
+        """Pending frames up to the fix's time ``t_fix`` [s] become the values held at the fix
+        (ZOH)."""
         pending = self._pending
-        if pending and pending[0][0] <= t:
-            held = self._held_at_fix
-            keep = 0
-            while keep < len(pending) and pending[keep][0] <= t:
-                _t, name, value = pending[keep]
-                held[name] = value
-                keep += 1
-            del pending[:keep]
+        held = self._held_at_fix
+        keep = 0
+        while keep < len(pending) and pending[keep][0] <= t_fix:
+            _t, name, value = pending[keep]
+            held[name] = value
+            keep += 1
+        del pending[:keep]
 
     def feed_can_frames(self, t: np.ndarray, code: np.ndarray, value: np.ndarray) -> FrameEstimates:
         """Many CAN frames in arrival order: times [s], signal codes (index into
@@ -914,15 +918,8 @@ class ArcLengthLocalizer:
             if len(self._fixes) >= 2:
                 self.phase = PHASE_GPS
             # The frames pending since the block's first fix (stored ones come after them).
-            pending = self._pending
-            if pending and pending[0][0] <= last:
-                held = self._held_at_fix
-                keep = 0
-                while keep < len(pending) and pending[keep][0] <= last:
-                    _t, name, held_value = pending[keep]
-                    held[name] = held_value
-                    keep += 1
-                del pending[:keep]
+            if self._pending and self._pending[0][0] <= last:
+                self._hold_pending_up_to(last)
         if k == m:
             nan, false = _constant_columns(m)
             gps_out = np.array(gps_state_t, dtype=_F64)
