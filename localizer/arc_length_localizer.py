@@ -255,15 +255,7 @@ class ArcLengthLocalizer:
             signal code, where :meth:`feed_can` would raise for an unknown name (after the
             frames before it took effect).
         """
-        if type(t) is not np.ndarray or t.dtype is not _F64:  # asarray costs ~0.2 µs
-            t = np.asarray(t, dtype=_F64)
-        if type(value) is not np.ndarray or value.dtype is not _F64:
-            value = np.asarray(value, dtype=_F64)
-        code = np.asarray(code)
-        if code.dtype.kind not in "iu":
-            code = _as_codes(code)
-        if t.ndim != 1 or value.shape != t.shape or code.shape != t.shape:
-            raise ValueError("feed_can_frames: t, code and value must be 1-D of equal length")
+        t, code, value = _frame_arrays(t, code, value, "feed_can_frames")
         if not self._blocks_vectorized:
             return self._feed_frames_one_by_one(t, code, value)
         n = len(t)
@@ -325,15 +317,7 @@ class ArcLengthLocalizer:
             ``gps_at`` that is not integral, non-decreasing and within 0..len(t); otherwise
             what the feeding in arrival order raises, with the same state.
         """
-        if type(t) is not np.ndarray or t.dtype is not _F64:
-            t = np.asarray(t, dtype=_F64)
-        if type(value) is not np.ndarray or value.dtype is not _F64:
-            value = np.asarray(value, dtype=_F64)
-        code = np.asarray(code)
-        if code.dtype.kind not in "iu":
-            code = _as_codes(code)
-        if t.ndim != 1 or value.shape != t.shape or code.shape != t.shape:
-            raise ValueError("feed_block: t, code and value must be 1-D of equal length")
+        t, code, value = _frame_arrays(t, code, value, "feed_block")
         at, gps, valid = _gps_outputs(gps_at, gps_t, gps_lat, gps_lon, gps_valid, len(t))
         if self._blocks_vectorized:  # fast paths for this class only
             if self._in_outage:
@@ -998,6 +982,20 @@ class ArcLengthLocalizer:
             ext[1:] = column
             columns.append(ext[at])
         return frames, _new_tuple(FrameEstimates, tuple(columns))
+
+
+def _frame_arrays(t, code, value, caller: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The frame arguments as float64 / integer arrays, 1-D of one length, else ValueError."""
+    if type(t) is not np.ndarray or t.dtype is not _F64:  # asarray costs ~0.2 µs
+        t = np.asarray(t, dtype=_F64)
+    if type(value) is not np.ndarray or value.dtype is not _F64:
+        value = np.asarray(value, dtype=_F64)
+    code = np.asarray(code)
+    if code.dtype.kind not in "iu":
+        code = _as_codes(code)
+    if t.ndim != 1 or value.shape != t.shape or code.shape != t.shape:
+        raise ValueError(f"{caller}: t, code and value must be 1-D of equal length")
+    return t, code, value
 
 
 def _as_codes(code: object) -> np.ndarray:
