@@ -27,9 +27,6 @@ class GpsReceiver:
         self._ey = model.markov_std_m * self._noise.next()
         self._to_lonlat = net_to_lonlat(proj_parameter)  # net metres -> WGS84 lon/lat
 
-    def due(self, k: int) -> bool:
-        return k % self.period_steps == 0
-
     def fixes(self, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Valid fixes (lat, lon) [deg] of the true positions ``x, y`` [m] (net frame), one per
         receiver cycle, in order."""

@@ -166,9 +166,6 @@ class SumoDriver:
         """The lane the ego is on now (for checks, not per step)."""
         return libsumo.vehicle.getLaneID(EGO)
 
-    def time_s(self) -> float:
-        return libsumo.simulation.getTime()
-
     def close(self) -> None:
         global _running_here
         if self._running:
