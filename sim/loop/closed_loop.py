@@ -20,7 +20,7 @@ from sim.scenario.lane_map import LaneChain
 from sim.scenario.loading import Scenario
 from sim.scenario.sensor_profile import SensorProfile
 
-BLOCK_STEPS = 500  # steps the truth, sensors and localizers process per numpy call (5 s)
+BLOCK_STEPS = 1000  # steps the truth, sensors and localizers process per numpy call (10 s)
 
 
 @dataclass
