@@ -68,6 +68,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
 def warm_kernels() -> None:
     """Call every numba kernel of the world and the sensors once, on tiny inputs."""
+    from sim.sensors.gnss_error import Degradation, GnssError
     from sim.sensors.gyro_bias import GyroBias, GyroBiasModel
     from sim.sensors.wheel_speed import WheelSpeedModel, WheelSpeedSensor
     from sim.world.dynamic_truth import DynamicTruth
@@ -76,6 +77,7 @@ def warm_kernels() -> None:
     line = np.column_stack([np.arange(200.0), np.zeros(200)])
     DynamicTruth(line, np.arange(200.0), 10.0).block(np.full(11, 10.0))
     simulate_open_loop(SingleTrackParams(), np.full(3, 10.0), np.zeros(4), 0.01)
+    GnssError("rtk_fixed", Degradation(), 0.1, np.random.default_rng(0)).errors(np.zeros(3))
     for method in ("count", "period"):
         WheelSpeedSensor(WheelSpeedModel(method=method), 0.01).block(np.full(10, 10.0))
     GyroBias(GyroBiasModel(), 0.01, np.random.default_rng(0)).block(10)

@@ -30,6 +30,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 from sim.sensors.noise_streams import NormalStream
@@ -119,18 +120,23 @@ class GnssError:
         n_proc = len(self._phi)
         draws = self._rng.standard_normal((m, n_proc + 1, 2))  # Markov drives, then white
         states = np.empty((m, n_proc, 2))
-        state = self._state
-        phi = self._phi[:, None]
-        drive = self._drive[:, None]
-        for i in range(m):
-            state = phi * state + drive * draws[i, :n_proc]
-            states[i] = state
-        self._state = state
+        _gauss_markov(self._phi, self._drive, draws, self._state, states)
         rows = np.arange(m)
         err = states[rows, solution] + self._white[solution][:, None] * draws[:, n_proc]
         if self.degradation.multipath_std_m > 0.0:
             err += (level * self.degradation.multipath_std_m)[:, None] * states[:, -1]
         return err, solution
+
+
+@numba.njit(cache=True)
+def _gauss_markov(phi, drive, draws, state, states):
+    """Advance each (process, axis) Gauss–Markov ``state`` (updated in place) by one fix per row
+    of ``draws`` (its first ``len(phi)`` columns are the drives), writing each fix's states."""
+    for i in range(draws.shape[0]):
+        for p in range(len(phi)):
+            for a in range(2):
+                state[p, a] = phi[p] * state[p, a] + drive[p] * draws[i, p, a]
+                states[i, p, a] = state[p, a]
 
 
 class SingleSolutionError:
