@@ -11,7 +11,6 @@ from pathlib import Path
 
 from sim.errors import EXIT_RUN_FAILED, EXIT_USER_ERROR, ArclocError, ConfigError, display_path
 from sim.scenario.overrides import parse_assignment
-from sim.versions import package_version
 
 
 def add_parsers(sub: argparse._SubParsersAction) -> None:
@@ -23,7 +22,8 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     run.add_argument("--seed", type=int, default=0)
     run.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                      help="override a profile field, e.g. can.yaw_rate.bias_dps=0.2")
-    run.add_argument("--name", help="results/runs/<name>/ (default: the profile name)")
+    run.add_argument("--name", help="write results/runs/<name>/, replacing a previous run of "
+                     "that name (default: a fresh <profile>-<UTC time>-<4 hex> per run)")
     run.add_argument("--results-dir", type=Path, default=None,
                      help="where runs/ goes (default: results/ of this checkout)")
     run.add_argument("--localizer", "-l", action="append", default=[], metavar="NAME",
@@ -36,17 +36,18 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
 
 def cmd_run(args: argparse.Namespace) -> int:
     from sim.outputs.results import default_results_dir
-    from sim.outputs.run_folder import RunFolder, check_run_name
+    from sim.outputs.run_folder import RunFolder, check_run_name, fresh_run_folder
     from sim.scenario import loading as scenario_mod
     from sim.scenario.sensor_profile import load_profile
 
     overrides = dict(parse_assignment(a) for a in args.set)
     profile = load_profile(args.profile, overrides, args.scenarios_dir)
     scenarios = scenario_mod.resolve(args.scenarios, args.scenarios_dir)
-    name = check_run_name(args.name or profile.name)
     localizers = resolve_localizers(args.localizer)
     # written into a staging folder beside results/runs/<name>/, swapped in whole at the end
-    run_folder = RunFolder((args.results_dir or default_results_dir()) / "runs", name)
+    parent = (args.results_dir or default_results_dir()) / "runs"
+    run_folder = (RunFolder(parent, check_run_name(args.name)) if args.name is not None
+                  else fresh_run_folder(parent, profile.name))
     with run_folder as staging:
         return _run_all(args, profile, overrides, scenarios, localizers, run_folder, staging)
 
@@ -56,6 +57,7 @@ def _run_all(args: argparse.Namespace, profile, overrides: dict, scenarios: list
     """Run every scenario into ``folder`` (the staging folder), then publish it."""
     from localizer import LocalizationError
     from sim.loop.closed_loop import run_scenario
+    from sim.outputs.manifest import run_manifest
     from sim.outputs.plots import BackgroundPlotter
     from sim.outputs.report import table_ii, table_localizers
     from sim.outputs.results import write_run
@@ -81,13 +83,11 @@ def _run_all(args: argparse.Namespace, profile, overrides: dict, scenarios: list
             results.append(result)
             if plotter is not None:
                 plotter.submit(result, folder / f"{sc.name.replace('/', '__')}.png")
-    manifest = {
-        "arcloc_version": package_version("arcloc"), "profile": str(profile.path),
-        "overrides": overrides,
-        "seed": args.seed, "scenarios": [s.name for s in scenarios], "failed": failures,
-    }
     if results:
-        summary = write_run(folder, results, manifest, traces=not args.no_traces)
+        manifest = run_manifest(profile, overrides, localizers, [args.seed], scenarios, results,
+                                failures)
+        summary = write_run(folder, results, manifest, traces=not args.no_traces,
+                            run_name=run_folder.name)
         print(table_ii(summary) if len(localizers) <= 1 else table_localizers(summary, localizers))
     if plotter is not None:
         plotter.wait()

@@ -10,6 +10,15 @@ from typing import NamedTuple
 
 import numpy as np
 
+NEGLIGIBLE_DR_M = 1e-3
+"""[m] A dead-reckoning RMSE below this is ~0 (a world that is the DR's own model): a
+percentage of it means nothing, and tables show "—" instead."""
+
+
+def improvement_shown(dr: float) -> bool:
+    """Whether an improvement over a DR RMSE of ``dr`` [m] is worth showing."""
+    return bool(math.isfinite(dr) and dr >= NEGLIGIBLE_DR_M)
+
 
 def improvement_pct(dr: float, mm: float) -> float:
     """The paper's % improvement of map matching over dead reckoning: (DR - MM) / DR * 100."""
@@ -43,6 +52,7 @@ class Metric:
     unit: str = "m"
     paper: bool = False              # in the paper's Table II (for dead reckoning too)
     headline: bool = False           # in the per-localizer tables and the sweeps' plots
+    count: bool = False              # an integer count (int64 in the tables), not a float
 
 
 METRICS: tuple[Metric, ...] = (

@@ -7,7 +7,7 @@ from collections.abc import Sequence
 
 import pandas as pd
 
-from sim.outputs.metrics import METRICS
+from sim.outputs.metrics import METRICS, improvement_shown
 from sim.outputs.paper_table import PAPER_TABLE_II
 
 
@@ -15,6 +15,11 @@ def _f(value: float, width: int, digits: int = 3) -> str:
     if value is None or (isinstance(value, float) and math.isnan(value)):
         return "-".rjust(width)
     return f"{value:{width}.{digits}f}"
+
+
+def _improvement(dr: float, value: float, width: int) -> str:
+    """An improvement [%] over DR, or "—" where DR is ~0 (below ``NEGLIGIBLE_DR_M``)."""
+    return _f(value, width, 1) if improvement_shown(float(dr)) else "—".rjust(width)
 
 
 def table_ii(summary: pd.DataFrame) -> str:
@@ -30,8 +35,8 @@ def table_ii(summary: pd.DataFrame) -> str:
         paper = PAPER_TABLE_II.get(int(pid)) if pid is not None and not _nan(pid) else None
         pid_s = str(int(pid)) if paper else "-"
         ours = (f"{pid_s:>2} {row.scenario:<24}|{_f(row.dr_rmse_x, 7)} {_f(row.mm_rmse_x, 7)} "
-                f"{_f(row.improvement_x_pct, 7, 1)} {_f(row.dr_rmse_y, 7)} "
-                f"{_f(row.mm_rmse_y, 7)} {_f(row.improvement_y_pct, 7, 1)} |")
+                f"{_improvement(row.dr_rmse_x, row.improvement_x_pct, 7)} {_f(row.dr_rmse_y, 7)} "
+                f"{_f(row.mm_rmse_y, 7)} {_improvement(row.dr_rmse_y, row.improvement_y_pct, 7)} |")
         theirs = (f"{'':>6}{_f(paper.dr_x, 7)} {_f(paper.mm_x, 7)} {_f(paper.dr_y, 7)} "
                   f"{_f(paper.mm_y, 7)} |" if paper else f"{'':>6}{'(not in the paper)':>31} |")
         extra = (f"{_f(row.mm_rmse_along, 9)} {_f(row.mm_rmse_cross, 6)} "

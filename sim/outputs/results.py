@@ -1,6 +1,8 @@
 """Result files of a run under ``results/runs/<name>/``: ``summary.csv`` / ``summary.parquet``
-(one row per scenario), ``traces.parquet`` (one row per step) and ``manifest.json`` (what was
-run). Every file is written atomically (temporary file, then rename)."""
+(one row per scenario), ``metrics.csv`` / ``metrics.parquet`` (the long form: one row per
+scenario × estimator, :mod:`sim.outputs.long_form`), ``traces.parquet`` (one row per step, with
+georeferenced columns, :mod:`sim.outputs.georef`) and ``manifest.json`` (what was run,
+:mod:`sim.outputs.manifest`). Every file is written atomically (temporary file, then rename)."""
 
 from __future__ import annotations
 
@@ -14,6 +16,8 @@ import numpy as np
 import pandas as pd
 
 from sim.atomic_files import write_atomic
+from sim.outputs.georef import georeferenced_columns
+from sim.outputs.long_form import COUNT_COLUMNS, metrics_long, tidy_dtypes
 
 if TYPE_CHECKING:  # the result type only: writing files must not load libsumo
     from sim.loop.closed_loop import RunResult
@@ -27,7 +31,7 @@ def summary_row(result: RunResult) -> dict[str, object]:
     s = result.scenario
     row: dict[str, object] = {
         "scenario": s.name,
-        "paper_id": s.paper_id if s.paper_id is not None else np.nan,
+        "paper_id": s.paper_id,
         "profile": result.profile.name,
         "seed": result.seed,
     }
@@ -37,8 +41,20 @@ def summary_row(result: RunResult) -> dict[str, object]:
     return row
 
 
+SUMMARY_IDS = ("run", "scenario", "paper_id", "profile", "seed")
+"""The columns that identify a row of a run's long-form metrics."""
+
+
 def summary_frame(results: Sequence[RunResult]) -> pd.DataFrame:
-    return pd.DataFrame([summary_row(r) for r in results])
+    """One row per scenario: ``paper_id`` nullable Int64, counts int64, metrics float."""
+    frame = pd.DataFrame([summary_row(r) for r in results])
+    counters = dict.fromkeys(k for r in results for k in r.counters)
+    return tidy_dtypes(frame, [*COUNT_COLUMNS, *counters])
+
+
+def run_metrics_long(summary: pd.DataFrame, run_name: str) -> pd.DataFrame:
+    """The long form of a run's summary, its rows tagged with the run's name."""
+    return metrics_long(summary.assign(run=run_name), SUMMARY_IDS)
 
 
 def trace_frame(result: RunResult) -> pd.DataFrame:
@@ -52,17 +68,23 @@ def trace_frame(result: RunResult) -> pd.DataFrame:
             len(frame), np.nan)
         column[idx] = values
         frame[f"gps_{col}"] = column
+    for col, values in georeferenced_columns(result, idx).items():
+        frame[col] = values
     frame.insert(0, "scenario", result.scenario.name)
     frame.insert(1, "seed", result.seed)
     return frame
 
 
 def write_run(folder: Path, results: Sequence[RunResult], manifest: dict[str, object],
-              traces: bool = True) -> pd.DataFrame:
-    """Write the run's tables; returns the summary."""
+              traces: bool = True, run_name: str | None = None) -> pd.DataFrame:
+    """Write the run's tables into ``folder`` (the staging folder of the run ``run_name``,
+    default the folder's name); returns the summary."""
     summary = summary_frame(results)
     write_atomic(folder / "summary.csv", lambda p: summary.to_csv(p, index=False))
     write_atomic(folder / "summary.parquet", lambda p: summary.to_parquet(p, index=False))
+    long = run_metrics_long(summary, run_name or folder.name)
+    write_atomic(folder / "metrics.csv", lambda p: long.to_csv(p, index=False))
+    write_atomic(folder / "metrics.parquet", lambda p: long.to_parquet(p, index=False))
     if traces:
         frame = pd.concat([trace_frame(r) for r in results], ignore_index=True)
         write_atomic(folder / "traces.parquet", lambda p: frame.to_parquet(p, index=False))

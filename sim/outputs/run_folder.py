@@ -5,6 +5,9 @@ run has finished is the staging folder swapped in (one atomic ``renameat2(RENAME
 Linux, else two renames) and the previous folder removed. A failed or interrupted run leaves the
 previous results untouched. One writer per name at a time: a second run with the same name while
 the first is writing is refused (an advisory ``flock`` on ``.<name>.lock``).
+
+A run without ``--name`` gets a fresh name (:func:`fresh_run_name`) and a folder that never
+replaces another (``replace=False``: ``renameat2(RENAME_NOREPLACE)``).
 """
 
 from __future__ import annotations
@@ -15,7 +18,9 @@ import errno
 import fcntl
 import os
 import re
+import secrets
 import shutil
+from datetime import UTC, datetime
 from pathlib import Path
 from types import TracebackType
 
@@ -24,6 +29,7 @@ from sim.errors import ArclocError, ConfigError
 RUN_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]{0,79}")
 """A run name: one path component of letters, digits, ``.``, ``_``, ``-`` (no ``..``, no ``/``)."""
 
+_RENAME_NOREPLACE = 1
 _RENAME_EXCHANGE = 2
 _AT_FDCWD = -100
 
@@ -36,13 +42,34 @@ def check_run_name(name: str, option: str = "--name") -> str:
     return name
 
 
+def fresh_run_name(profile_name: str, now: datetime | None = None) -> str:
+    """``<profile>-<UTC yyyymmddTHHMMSS>-<4 random hex>``: a new name for every run (two runs
+    in the same second differ in the random part); characters a run name may not hold in the
+    profile's name become ``-``."""
+    stamp = (now or datetime.now(UTC)).strftime("%Y%m%dT%H%M%S")
+    profile = re.sub(r"[^A-Za-z0-9._-]", "-", profile_name).strip(".-_")[:50] or "run"
+    return f"{profile}-{stamp}-{secrets.token_hex(2)}"
+
+
+def fresh_run_folder(parent: Path, profile_name: str) -> RunFolder:
+    """A :class:`RunFolder` under a :func:`fresh_run_name` no folder of ``parent`` has yet,
+    which never replaces one (should another run take the name meanwhile, publishing fails)."""
+    for _ in range(100):
+        name = fresh_run_name(profile_name)
+        if not (parent / name).exists():
+            return RunFolder(parent, name, replace=False)
+    raise ArclocError(f"{parent}: no fresh run name found; give one with --name")
+
+
 class RunFolder:
     """``with RunFolder(parent, name) as staging:`` write into ``staging``, then call
-    :meth:`publish`; leaving the block without publishing discards the staging folder."""
+    :meth:`publish`; leaving the block without publishing discards the staging folder.
+    ``replace=False``: publishing fails instead of replacing an existing folder."""
 
-    def __init__(self, parent: Path, name: str) -> None:
+    def __init__(self, parent: Path, name: str, replace: bool = True) -> None:
         self.parent = parent
         self.name = check_run_name(name)
+        self.replace = replace
         self.final = parent / name
         self.staging = parent / f".{name}.staging-{os.getpid()}"
         self._lock_fd: int | None = None
@@ -74,7 +101,9 @@ class RunFolder:
 
     def publish(self) -> Path:
         """Swap the staging folder in as ``parent/name`` and remove the previous one."""
-        if self.final.exists():
+        if not self.replace:
+            _rename_noreplace(self.staging, self.final)
+        elif self.final.exists():
             _exchange(self.staging, self.final)
             shutil.rmtree(self.staging, ignore_errors=True)  # now the previous results
         else:
@@ -94,17 +123,37 @@ class RunFolder:
             self._lock_fd = None
 
 
-def _exchange(a: Path, b: Path) -> None:
-    """Swap two paths atomically where the kernel can, else with an intermediate name."""
+def _renameat2(a: Path, b: Path, flags: int) -> bool:
+    """``renameat2(a, b, flags)``; False where the kernel or the file system lacks it."""
     libc_name = ctypes.util.find_library("c")
     renameat2 = getattr(ctypes.CDLL(libc_name, use_errno=True), "renameat2", None) \
         if libc_name else None
-    if renameat2 is not None:
-        if renameat2(_AT_FDCWD, os.fsencode(a), _AT_FDCWD, os.fsencode(b),
-                     _RENAME_EXCHANGE) == 0:
-            return
-        if ctypes.get_errno() not in (errno.ENOSYS, errno.EINVAL, errno.ENOTSUP):
-            raise OSError(ctypes.get_errno(), os.strerror(ctypes.get_errno()), str(b))
+    if renameat2 is None:
+        return False
+    if renameat2(_AT_FDCWD, os.fsencode(a), _AT_FDCWD, os.fsencode(b), flags) == 0:
+        return True
+    code = ctypes.get_errno()
+    if code in (errno.ENOSYS, errno.EINVAL, errno.ENOTSUP):
+        return False
+    raise OSError(code, os.strerror(code), str(b))
+
+
+def _rename_noreplace(a: Path, b: Path) -> None:
+    """Rename ``a`` to ``b`` unless ``b`` exists (atomically where the kernel can)."""
+    try:
+        if not _renameat2(a, b, _RENAME_NOREPLACE):
+            if b.exists():
+                raise FileExistsError(errno.EEXIST, os.strerror(errno.EEXIST), str(b))
+            os.rename(a, b)
+    except FileExistsError:
+        raise ArclocError(f"{b}: another run took this folder's name meanwhile; "
+                          "nothing replaced, run again") from None
+
+
+def _exchange(a: Path, b: Path) -> None:
+    """Swap two paths atomically where the kernel can, else with an intermediate name."""
+    if _renameat2(a, b, _RENAME_EXCHANGE):
+        return
     aside = b.with_name(b.name + ".previous")
     os.rename(b, aside)
     os.rename(a, b)

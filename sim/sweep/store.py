@@ -7,8 +7,10 @@ Layout of ``results/sweeps/<name>/``::
     runs/<id>.json           a finished run: parameters, seed, per-scenario metrics, worker info
     runs/<id>.error.json     a failed run: its one-line error (retried by the next invocation)
     traces/<id>.parquet      per-step traces of a run, only with --traces
-    runs.csv / runs.parquet  tidy: one row per run x scenario, parameter + metric columns
-    aggregate.csv / .parquet mean, std, p95 over seeds per grid point and scenario
+    runs.csv / runs.parquet  wide: one row per run x scenario, parameter + metric columns
+    metrics.csv / .parquet   long: one row per run x scenario x estimator, a column per metric
+    aggregate.csv / .parquet n, mean, std, p95 and the mean's 95 % t interval over seeds, per
+                             grid point and scenario
     failures.csv             the failed runs and their errors (only when some failed)
     plots/<metric>__<param>.png
 
@@ -33,6 +35,8 @@ import pandas as pd
 
 from sim.atomic_files import write_atomic
 from sim.errors import display_path
+from sim.outputs.confidence import mean_interval
+from sim.outputs.long_form import COUNT_COLUMNS, metrics_long, tidy_dtypes
 from sim.sweep.grid import Grid, SweepInputs, Value
 from sim.sweep.worker import InputBundle, RunTask, ScenarioRef
 
@@ -43,18 +47,10 @@ ID_LENGTH = 16
 def versions() -> dict[str, str]:
     """Package versions and a digest of arcloc's own code: an edit to sim/ or localizer/ gives
     new run ids, so a resumed sweep never reuses runs made by other code."""
-    from sim.versions import package_version
+    from sim.versions import code_digest, package_version
 
     return {"arcloc": package_version("arcloc"), "libsumo": package_version("libsumo"),
             "code": code_digest()}
-
-
-def code_digest() -> str:
-    top = Path(__file__).resolve().parents[2]
-    h = hashlib.sha256()
-    for path in sorted([*top.glob("sim/**/*.py"), *top.glob("localizer/**/*.py")]):
-        h.update(path.relative_to(top).as_posix().encode() + b"\0" + path.read_bytes())
-    return h.hexdigest()[:16]
 
 
 def sha256(data: bytes) -> str:
@@ -229,6 +225,7 @@ def tidy_table(folder: SweepFolder, specs: list[RunSpec], columns: list[str]
     returns the frame and its metric columns."""
     rows: list[dict[str, Any]] = []
     metrics: list[str] = []
+    counters: dict[str, None] = {}
     for spec in specs:
         data = folder.read_run(spec.run_id)
         if data is None:
@@ -239,20 +236,22 @@ def tidy_table(folder: SweepFolder, specs: list[RunSpec], columns: list[str]
             row: dict[str, Any] = {"run_id": spec.run_id, "seed": spec.seed}
             row.update(spec.point)
             row["scenario"] = sc["scenario"]
-            row["paper_id"] = sc["paper_id"] if sc["paper_id"] is not None else float("nan")
+            row["paper_id"] = sc["paper_id"]
             row.update({k: math.nan if v is None else v for k, v in sc["metrics"].items()})
             row["steps"] = sc["steps"]
             row.update(sc["counters"])
+            counters.update(dict.fromkeys(sc["counters"]))
             rows.append(row)
     frame = pd.DataFrame(rows)
     if not rows:
         frame = pd.DataFrame(columns=["run_id", "seed", *columns, "scenario", "paper_id"])
-    return frame, metrics
+    return tidy_dtypes(frame, [*COUNT_COLUMNS, *counters]), metrics
 
 
 def aggregate_table(tidy: pd.DataFrame, columns: list[str], metrics: list[str]) -> pd.DataFrame:
-    """Mean, std (over seeds, ddof 1: NaN for one seed) and p95 of every metric per grid point
-    and scenario, in grid order."""
+    """Per grid point and scenario, in grid order: ``seeds`` (the runs) and per metric ``_n``
+    (its finite values), ``_mean``, ``_std`` (ddof 1: NaN for one seed), ``_p95`` and the
+    mean's 95 % Student-t interval ``_ci95_low``/``_ci95_high`` (NaN for fewer than 2)."""
     keys = [*columns, "scenario"]
     out = []
     for key, group in tidy.groupby(keys, sort=False):
@@ -260,10 +259,14 @@ def aggregate_table(tidy: pd.DataFrame, columns: list[str], metrics: list[str]) 
         row: dict[str, Any] = dict(zip(keys, key, strict=True))
         row["seeds"] = len(group)
         for m in metrics:
-            values = group[m]
-            row[f"{m}_mean"] = float(values.mean())
-            row[f"{m}_std"] = float(values.std())
-            row[f"{m}_p95"] = float(values.quantile(0.95))
+            values = group[m].to_numpy(float)
+            interval = mean_interval(values)
+            row[f"{m}_n"] = interval.n
+            row[f"{m}_mean"] = interval.mean
+            row[f"{m}_std"] = float(pd.Series(values).std())
+            row[f"{m}_p95"] = float(pd.Series(values).quantile(0.95))
+            row[f"{m}_ci95_low"] = interval.low
+            row[f"{m}_ci95_high"] = interval.high
         out.append(row)
     return pd.DataFrame(out)
 
@@ -287,6 +290,9 @@ def write_tables(folder: SweepFolder, specs: list[RunSpec], columns: list[str]
     root = folder.root
     write_atomic(root / "runs.csv", lambda p: tidy.to_csv(p, index=False))
     write_atomic(root / "runs.parquet", lambda p: tidy.to_parquet(p, index=False))
+    long = metrics_long(tidy, ["run_id", "scenario", "paper_id", "seed", *columns])
+    write_atomic(root / "metrics.csv", lambda p: long.to_csv(p, index=False))
+    write_atomic(root / "metrics.parquet", lambda p: long.to_parquet(p, index=False))
     if metrics:
         agg = aggregate_table(tidy, columns, metrics)
         write_atomic(root / "aggregate.csv", lambda p: agg.to_csv(p, index=False))

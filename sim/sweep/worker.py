@@ -176,7 +176,7 @@ def execute_run(task: RunTask, bundle: InputBundle | None = None) -> dict[str, A
 
 @functools.lru_cache(maxsize=1)
 def _own_code_digest() -> str:
-    from sim.sweep.store import code_digest
+    from sim.versions import code_digest
 
     return code_digest()
 

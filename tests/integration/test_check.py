@@ -64,7 +64,7 @@ def test_a_net_without_projection_runs_where_geometry_toml_puts_it(root, tmp_pat
         f.write(f"\n[location]\nlat = {original.group(1)}\nlon = {original.group(2)}\n")
     assert arcloc(root, "check", "four_way/left_turn").returncode == 0
     proc = arcloc(root, "run", "-s", "four_way/left_turn", "--no-plots",
-                  "--results-dir", str(tmp_path / "r"))
+                  "--results-dir", str(tmp_path / "r"), "--name", "paper")
     assert proc.returncode == 0, proc.stderr
     # same place, same projection: the same numbers as the committed geometry
     import pandas as pd

@@ -76,7 +76,7 @@ def test_1_scenario_data_cannot_write_files(world: World) -> None:
 
 def test_2_sigterm_leaves_no_child_and_no_half_folder(world: World) -> None:
     proc = subprocess.Popen([str(ARCLOC), "--scenarios-dir", str(world.root), "run",
-                             "--results-dir", str(world.results), "-s", "all"],
+                             "--results-dir", str(world.results), "-s", "all", "--name", "paper"],
                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
                             start_new_session=True,
                             env={**os.environ, "ARCLOC_CACHE": str(world.cache),

@@ -27,7 +27,7 @@ def test_an_ego_sumo_will_not_insert_fails_that_scenario_only(root, tmp_path):
     path.write_text(text.replace("[outage]\nstart_m = 328.8", "[outage]\nstart_m = 420.0"))
     out = tmp_path / "res"
     proc = arcloc(root, "run", "-s", "four_way/left_turn", "-s", "four_way/straight",
-                  "--no-plots", "--results-dir", str(out))
+                  "--no-plots", "--results-dir", str(out), "--name", "paper")
     assert proc.returncode == 1, proc.stdout + proc.stderr
     assert "Traceback" not in proc.stderr
     (line,) = [ln for ln in proc.stderr.splitlines() if "failed" in ln]

@@ -84,3 +84,35 @@ def test_a_full_disk_is_one_line_and_the_previous_file_stays(tmp_path: Path) -> 
         write_atomic(target, full)
     assert target.read_text() == "previous\n"
     assert [p.name for p in tmp_path.iterdir()] == ["summary.csv"]
+
+
+def test_fresh_run_names_are_valid_and_distinct_within_one_second() -> None:
+    from datetime import UTC, datetime
+
+    from sim.outputs.run_folder import fresh_run_name
+
+    now = datetime(2026, 12, 15, 4, 5, 6, tzinfo=UTC)
+    names = {fresh_run_name("paper", now) for _ in range(200)}
+    assert len(names) > 190  # 4 random hex digits: a clash in 200 draws is rare, not all
+    for name in names:
+        assert check_run_name(name) == name
+        assert name.startswith("paper-20261215T040506-") and len(name) == len("paper-") + 15 + 5
+    # a profile file's odd name still gives a valid run name
+    assert check_run_name(fresh_run_name("my profile/ü", now))
+
+
+def test_a_fresh_folder_never_replaces_another(tmp_path: Path) -> None:
+    from sim.outputs.run_folder import fresh_run_folder
+
+    first = fresh_run_folder(tmp_path, "paper")
+    second = fresh_run_folder(tmp_path, "paper")
+    assert first.name != second.name
+    with first as staging:
+        _write(staging, **{"summary.csv": "A"})
+        first.publish()
+    taken = RunFolder(tmp_path, first.name, replace=False)  # as if the name were drawn twice
+    with pytest.raises(ArclocError, match="took this folder's name"), taken as staging:
+        _write(staging, **{"summary.csv": "B"})
+        taken.publish()
+    assert (tmp_path / first.name / "summary.csv").read_text() == "A"
+    assert not list(tmp_path.glob(f".{first.name}.staging-*"))

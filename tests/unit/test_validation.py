@@ -36,3 +36,16 @@ def test_a_world_with_errors_far_below_the_papers_is_outside() -> None:
     table = validation_table(_runs(0.1))
     assert not table["dr_inside"].any()
     assert format_validation(table).endswith("0 of 12 cells; MM: 0 of 12")
+
+
+def test_means_with_their_t_interval() -> None:
+    from sim.outputs.confidence import t_quantile
+
+    table = validation_table(_runs(1.0))
+    row = table[(table.paper_id == 4) & (table.axis == "Y")].iloc[0]
+    values = np.array([(0.5 + s / 20) * PAPER_TABLE_II[4].dr_y for s in range(21)])
+    half = t_quantile(0.975, 20) * values.std(ddof=1) / np.sqrt(21)
+    assert row.dr_n == 21 and np.isclose(row.dr_mean, values.mean())
+    assert np.isclose(row.dr_ci95_low, values.mean() - half)
+    assert np.isclose(row.dr_ci95_high, values.mean() + half)
+    assert f"[{row.dr_ci95_low:.2f}, {row.dr_ci95_high:.2f}]" in format_validation(table)

@@ -1,0 +1,101 @@
+"""``manifest.json`` of a run folder: what reproduces the run and where its frames are.
+
+Keys: ``arcloc_version``, ``code_digest`` (sha256 of arcloc's sources, :func:`sim.versions.
+code_digest`), ``git`` (commit and whether sim/ or localizer/ had uncommitted edits; null
+outside a git checkout), ``versions`` (Python, SUMO, numpy, pyproj, pandas, pyarrow),
+``profile`` (name, file, sha256 of the file, sha256 of its resolved content after the
+overrides), ``overrides`` (the ``--set`` values), ``localizers``, ``seeds``, ``command`` (the
+command line), ``created_utc``, ``failed`` (scenario -> reason) and ``scenarios``: per scenario
+its file and sha256, its geometry's files and their sha256, and its two frames (the net's, fixed
+per scenario; the local one of the run, at the last fix: ``reference_lat``/``reference_lon``).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import platform
+import sys
+from collections.abc import Sequence
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from sim.versions import code_digest, git_state, package_version
+
+if TYPE_CHECKING:
+    from sim.loop.closed_loop import RunResult
+    from sim.scenario.loading import Scenario
+    from sim.scenario.sensor_profile import SensorProfile
+
+PACKAGES = ("eclipse-sumo", "libsumo", "sumolib", "numpy", "pyproj", "pandas", "pyarrow",
+            "numba")
+
+
+def file_sha256(path: Path) -> str:
+    """The sha256 of a file's bytes (hex)."""
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def resolved_profile_sha256(profile: SensorProfile) -> str:
+    """The sha256 of the profile's resolved content (every field after defaults and overrides,
+    its file's location left out): equal for two profiles that configure the same run."""
+    content = dataclasses.asdict(profile)
+    content.pop("path", None)
+    text = json.dumps(content, sort_keys=True, default=repr, separators=(",", ":"))
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def scenario_entry(scenario: Scenario, result: RunResult | None) -> dict[str, Any]:
+    """A scenario's files and hashes; with its result, its frames (see the module doc)."""
+    geometry = scenario.geometry
+    sources = [geometry.folder / "geometry.toml", *geometry.sources]
+    entry: dict[str, Any] = {
+        "file": str(scenario.path), "sha256": file_sha256(scenario.path),
+        "paper_id": scenario.paper_id,
+        "geometry": {p.name: file_sha256(p) for p in sources if p.exists()},
+    }
+    if result is not None:
+        entry["frame"] = run_frames(result)
+    return entry
+
+
+def run_frames(result: RunResult) -> dict[str, Any]:
+    """The net frame (the scenario's projection and the lat/lon of its x = y = 0 [deg]) and the
+    run's local frame (east/north tangent plane at the last fix before the outage [deg])."""
+    from sim.scenario.lane_map import net_to_lonlat
+
+    proj = result.lane_chain.proj_parameter
+    lon0, lat0 = net_to_lonlat(proj)(0.0, 0.0)
+    return {
+        "net": {"proj": proj, "origin_lat": float(lat0), "origin_lon": float(lon0)},
+        "local": {"reference_lat": float(result.reference_lat),
+                  "reference_lon": float(result.reference_lon),
+                  "kind": "ENU tangent plane on WGS84 at the last fix"},
+    }
+
+
+def run_manifest(profile: SensorProfile, overrides: dict[str, Any], localizers: Sequence[str],
+                 seeds: Sequence[int], scenarios: Sequence[Scenario],
+                 results: Sequence[RunResult], failures: dict[str, str],
+                 command: Sequence[str] | None = None) -> dict[str, Any]:
+    """The manifest of a run (see the module doc); ``command`` defaults to ``sys.argv``."""
+    by_name = {r.scenario.name: r for r in results}
+    return {
+        "arcloc_version": package_version("arcloc"),
+        "code_digest": code_digest(),
+        "git": git_state(),
+        "versions": {"python": platform.python_version(),
+                     **{p: package_version(p) for p in PACKAGES}},
+        "profile": {"name": profile.name, "file": str(profile.path),
+                    "sha256": file_sha256(profile.path) if profile.path.is_file() else None,
+                    "resolved_sha256": resolved_profile_sha256(profile)},
+        "overrides": dict(overrides),
+        "localizers": list(localizers),
+        "seeds": [int(s) for s in seeds],
+        "command": list(sys.argv if command is None else command),
+        "created_utc": datetime.now(UTC).isoformat(timespec="seconds"),
+        "failed": dict(failures),
+        "scenarios": {s.name: scenario_entry(s, by_name.get(s.name)) for s in scenarios},
+    }
