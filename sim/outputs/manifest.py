@@ -7,7 +7,8 @@ outside a git checkout), ``versions`` (Python, SUMO, numpy, pyproj, pandas, pyar
 overrides), ``overrides`` (the ``--set`` values), ``localizers``, ``seeds``, ``command`` (the
 command line), ``created_utc``, ``failed`` (scenario -> reason) and ``scenarios``: per scenario
 its file and sha256, its geometry's files and their sha256, and its two frames (the net's, fixed
-per scenario; the local one of the run, at the last fix: ``reference_lat``/``reference_lon``).
+per scenario; the local one of the run, at the last fix: ``reference_lat``/``reference_lon``)
+and its route's lanes.
 """
 
 from __future__ import annotations
@@ -62,8 +63,10 @@ def scenario_entry(scenario: Scenario, result: RunResult | None) -> dict[str, An
 
 
 def run_frames(result: RunResult) -> dict[str, Any]:
-    """The net frame (the scenario's projection and the lat/lon of its x = y = 0 [deg]) and the
-    run's local frame (east/north tangent plane at the last fix before the outage [deg])."""
+    """The net frame (the scenario's projection and the lat/lon of its x = y = 0 [deg]), the
+    run's local frame (east/north tangent plane at the last fix before the outage [deg]) and the
+    route's lanes with the route position where each begins [m] (a trace's ``route_pos`` ->
+    lane and position on it, for SUMO's FCD)."""
     from sim.scenario.lane_map import net_to_lonlat
 
     proj = result.lane_chain.proj_parameter
@@ -73,6 +76,8 @@ def run_frames(result: RunResult) -> dict[str, Any]:
         "local": {"reference_lat": float(result.reference_lat),
                   "reference_lon": float(result.reference_lon),
                   "kind": "ENU tangent plane on WGS84 at the last fix"},
+        "route": {"lanes": list(result.lane_chain.lane_ids),
+                  "lane_start_m": [float(s) for s in result.lane_chain.lane_start_m]},
     }
 
 
