@@ -4,6 +4,9 @@ Data flows one way: scenario files -> net build + lane map -> libsumo drive -> t
 synthesis -> the online localizer (package ``localizer``) -> metrics -> result files; the
 sub-packages follow it: ``scenario`` (the inputs), ``world`` (SUMO, the driver, the truth),
 ``sensors``, ``loop`` (one run), ``outputs``, and ``sweep`` and ``cli`` above them.
+
+For notebooks: ``sim.run(...)`` and ``sim.run_many(...)`` (:mod:`sim.api`), imported on first
+use so that ``import sim`` stays fast.
 """
 
 import os
@@ -12,3 +15,18 @@ import os
 # beside the loop, on a core the other processes of a sweep need. Set before numpy is imported;
 # an explicit setting in the environment wins.
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+_API = ("run", "run_many", "ScenarioRun", "Runs")
+__all__ = [*_API, "ConfigError"]
+
+
+def __getattr__(name: str) -> object:
+    if name in _API:
+        from sim import api
+
+        return getattr(api, name)
+    if name == "ConfigError":
+        from sim.errors import ConfigError
+
+        return ConfigError
+    raise AttributeError(f"module 'sim' has no attribute {name!r}")

@@ -12,6 +12,9 @@ import numpy as np
 from sim.atomic_files import write_atomic
 
 if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+
     from sim.loop.closed_loop import RunResult
     from sim.loop.trace import Trace
 
@@ -36,18 +39,37 @@ class FigureData(NamedTuple):
                    title)
 
 
-def plot_run(result: RunResult | FigureData, path: Path) -> None:
-    """Write one PNG for ``result`` to ``path`` (atomically)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+def plot_run(result: RunResult | FigureData, path: Path | None = None,
+             ax: Axes | None = None) -> Figure:
+    """The figure of ``result``: the map and the error panels in a new Figure, or only the map
+    panel drawn into ``ax``; written as a PNG to ``path`` (atomically) if given. Never touches
+    pyplot or the matplotlib backend (a notebook's inline plots keep working)."""
+    from matplotlib.figure import Figure
 
     result = result if isinstance(result, FigureData) else FigureData.of(result)
+    if ax is not None:
+        _draw_map(ax, result)
+        fig = ax.figure
+    else:
+        fig = Figure(figsize=(13, 5.5))
+        ax_map, ax_err = fig.subplots(1, 2, gridspec_kw={"width_ratios": [1.2, 1]})
+        _draw_map(ax_map, result)
+        _draw_errors(ax_err, result)
+        fig.suptitle(result.title)
+        # fixed margins: tight_layout would draw the figure once more just to measure it
+        fig.subplots_adjust(left=0.06, right=0.98, bottom=0.1, top=0.9, wspace=0.18)
+    if path is not None:
+        write_atomic(path, lambda p: fig.savefig(p, dpi=110, format="png"))
+    return fig
+
+
+COLORS = ("tab:red", "tab:purple", "tab:brown", "tab:pink")  # the other localizers'
+
+
+def _draw_map(ax_map: Axes, result: FigureData) -> None:
+    """Truth, GPS fixes and the estimates over the lane map, framed on the outage."""
     tr, gps, m = result.trace, result.gps, result.metrics
     out = tr.outage
-    fig, (ax_map, ax_err) = plt.subplots(1, 2, figsize=(13, 5.5),
-                                         gridspec_kw={"width_ratios": [1.2, 1]})
     ax_map.plot(result.map_xy[:, 0], result.map_xy[:, 1], color="0.75", lw=6,
                 solid_capstyle="round", label="lane map (centerline)")
     ax_map.plot(tr.truth_x, tr.truth_y, "k-", lw=1.2, label="truth (rear axle)")
@@ -56,8 +78,7 @@ def plot_run(result: RunResult | FigureData, path: Path) -> None:
                 label=f"dead reckoning (RMSE x {m['dr_rmse_x']:.2f}, y {m['dr_rmse_y']:.2f} m)")
     ax_map.plot(tr.mm_x[out], tr.mm_y[out], "-", color="tab:orange", lw=1.2,
                 label=f"map matching (RMSE x {m['mm_rmse_x']:.2f}, y {m['mm_rmse_y']:.2f} m)")
-    colors = ("tab:red", "tab:purple", "tab:brown", "tab:pink")
-    for name, color in zip(result.localizers[1:], colors, strict=False):
+    for name, color in zip(result.localizers[1:], COLORS, strict=False):
         ax_map.plot(tr[f"{name}_x"][out], tr[f"{name}_y"][out], "-", color=color, lw=1.0,
                     label=f"{name} (RMSE x {m[f'{name}_rmse_x']:.2f}, "
                     f"y {m[f'{name}_rmse_y']:.2f} m)")
@@ -75,13 +96,18 @@ def plot_run(result: RunResult | FigureData, path: Path) -> None:
     ax_map.legend(loc="best", fontsize=8)
     ax_map.grid(alpha=0.3)
 
+
+def _draw_errors(ax_err: Axes, result: FigureData) -> None:
+    """The position error of every estimate against time during the outage."""
+    tr = result.trace
+    out = tr.outage
     t = tr.t[out]
     tx, ty = tr.truth_x[out], tr.truth_y[out]
     ax_err.plot(t, np.hypot(tr.dr_x[out] - tx, tr.dr_y[out] - ty), color="tab:blue",
                 label="dead reckoning")
     ax_err.plot(t, np.hypot(tr.mm_x[out] - tx, tr.mm_y[out] - ty), color="tab:orange",
                 label="map matching (paper)")
-    for name, color in zip(result.localizers[1:], colors, strict=False):
+    for name, color in zip(result.localizers[1:], COLORS, strict=False):
         ax_err.plot(t, np.hypot(tr[f"{name}_x"][out] - tx, tr[f"{name}_y"][out] - ty),
                     color=color, label=name)
     ax_err.set_xlabel("time [s]")
@@ -89,18 +115,11 @@ def plot_run(result: RunResult | FigureData, path: Path) -> None:
     ax_err.set_title("error during the GPS outage")
     ax_err.legend(loc="upper left", fontsize=8)
     ax_err.grid(alpha=0.3)
-    fig.suptitle(result.title)
-    # fixed margins: tight_layout would draw the figure once more just to measure it
-    fig.subplots_adjust(left=0.06, right=0.98, bottom=0.1, top=0.9, wspace=0.18)
-    write_atomic(path, lambda p: fig.savefig(p, dpi=110, format="png"))
-    plt.close(fig)
 
 
 def _import_matplotlib() -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot  # noqa: F401  (the slow import, done while SUMO runs)
+    import matplotlib.backends.backend_agg  # noqa: F401  (the slow imports, done while SUMO
+    import matplotlib.figure  # noqa: F401                 runs)
 
 
 class BackgroundPlotter:
