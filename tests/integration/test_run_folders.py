@@ -88,3 +88,103 @@ def test_a_name_outside_results_is_refused_and_nothing_is_written(tmp_path: Path
         assert proc.returncode == 2 and "--name" in proc.stderr
     assert not (tmp_path / "x").exists() and not (tmp_path / "abs").exists()
     assert not (results / "runs").exists() or not any((results / "runs").iterdir())
+
+
+def test_runs_without_a_name_never_share_a_folder(tmp_path: Path) -> None:
+    import json
+
+    root = copy_scenarios(tmp_path, "four_way")
+    results = tmp_path / "results"
+    # two runs started together: the same profile, the same second
+    procs = [_start(root, results, "-s", "four_way/straight", "--no-plots", "--seed", str(s))
+             for s in (0, 1)]
+    outs = [p.communicate(timeout=300) for p in procs]
+    assert [p.returncode for p in procs] == [0, 0], outs
+    folders = sorted(p for p in (results / "runs").iterdir() if not p.name.startswith("."))
+    assert len(folders) == 2 and all(f.name.startswith("paper-") for f in folders)
+    assert all("results in" in stdout for stdout, _ in outs)
+    seeds = set()
+    for folder in folders:
+        assert (folder.name in outs[0][0]) != (folder.name in outs[1][0])  # one run each
+        manifest = json.loads((folder / "manifest.json").read_text())
+        seeds.update(manifest["seeds"])
+        for path in folder.iterdir():
+            assert path.stat().st_mode & 0o777 == 0o666 & ~_umask(), path
+    assert seeds == {0, 1}
+
+
+def test_the_manifest_reproduces_the_run(tmp_path: Path) -> None:
+    import hashlib
+    import json
+
+    import pandas as pd
+
+    root = copy_scenarios(tmp_path, "four_way", "roundabout")
+    results = tmp_path / "results"
+    proc = arcloc_in(root, "run", "--results-dir", str(results), "-s", "four_way/left_turn",
+                     "-s", "roundabout/through", "--set", "gps.white_std_m=0.05", "-l",
+                     "projection", "--seed", "4", "--no-plots", "--name", "m")
+    assert proc.returncode == 0, proc.stderr
+    folder = results / "runs" / "m"
+    manifest = json.loads((folder / "manifest.json").read_text())
+    assert manifest["overrides"] == {"gps.white_std_m": 0.05}
+    assert manifest["seeds"] == [4] and manifest["localizers"] == ["arc_length", "projection"]
+    assert manifest["command"][1:4] == ["--scenarios-dir", str(root), "run"]
+    assert set(manifest["versions"]) >= {"eclipse-sumo", "numpy", "pyproj", "pandas"}
+    assert len(manifest["code_digest"]) == 16
+    profile = manifest["profile"]
+    assert profile["name"] == "paper"
+    assert profile["sha256"] == hashlib.sha256(
+        (root / "sensors" / "paper.toml").read_bytes()).hexdigest()
+    traces = pd.read_parquet(folder / "traces.parquet")
+    for name in ("four_way/left_turn", "roundabout/through"):
+        entry = manifest["scenarios"][name]
+        maneuver = root / f"{name}.toml"
+        assert entry["sha256"] == hashlib.sha256(maneuver.read_bytes()).hexdigest()
+        assert "geometry.toml" in entry["geometry"]
+        # the run's local origin is the last fix: the GNSS fix where x = y = 0
+        local = entry["frame"]["local"]
+        tr = traces[traces.scenario == name]
+        fixes = tr[tr.gps_x.notna()]
+        last = fixes.iloc[(fixes.gps_x ** 2 + fixes.gps_y ** 2).argmin()]
+        assert abs(last.gps_x) < 1e-6 and abs(last.gps_y) < 1e-6
+        assert abs(last.gps_lat - local["reference_lat"]) < 1e-9
+        assert abs(last.gps_lon - local["reference_lon"]) < 1e-9
+        assert entry["frame"]["net"]["proj"].startswith("+proj=")
+        assert entry["frame"]["route"]["lanes"]
+    # the resolved hash is the profile after the overrides: what configures the run
+    from sim.outputs.manifest import resolved_profile_sha256
+    from sim.scenario.sensor_profile import load_profile
+
+    assert profile["resolved_sha256"] == resolved_profile_sha256(
+        load_profile("paper", {"gps.white_std_m": 0.05}, root))
+    again = arcloc_in(root, "run", "--results-dir", str(results), "-s", "four_way/left_turn",
+                      "--no-plots", "--no-traces", "--name", "m2")
+    assert again.returncode == 0, again.stderr
+    second = json.loads((results / "runs" / "m2" / "manifest.json").read_text())["profile"]
+    assert second["sha256"] == profile["sha256"]  # the same file ...
+    assert second["resolved_sha256"] != profile["resolved_sha256"]  # ... without the override
+
+
+def test_the_truth_of_two_seeds_overlays_in_the_net_frame(tmp_path: Path) -> None:
+    import numpy as np
+    import pandas as pd
+
+    root = copy_scenarios(tmp_path, "four_way")
+    results = tmp_path / "results"
+    frames = []
+    for seed in (0, 1):
+        # no lateral wander: the truth does not depend on the seed, the GNSS noise does
+        proc = arcloc_in(root, "run", "--results-dir", str(results), "-s", "four_way/right_turn",
+                         "--seed", str(seed), "--no-plots", "--name", f"s{seed}",
+                         "--set", "driver.wander_std_m=0")
+        assert proc.returncode == 0, proc.stderr
+        frames.append(pd.read_parquet(results / "runs" / f"s{seed}" / "traces.parquet"))
+    a, b = frames
+    n = min(len(a), len(b), 1000)
+    # the local frame's origin is each seed's noisy last fix: the same truth moves ...
+    assert np.hypot(a.truth_x[0] - b.truth_x[0], a.truth_y[0] - b.truth_y[0]) > 1e-3
+    # ... the net frame (and lat/lon) is the scenario's: the truth overlays
+    for column, tol in (("truth_net_x", 1e-6), ("truth_net_y", 1e-6), ("truth_lat", 1e-11),
+                        ("truth_lon", 1e-11)):
+        assert np.max(np.abs(a[column][:n] - b[column][:n])) < tol, column
