@@ -58,6 +58,37 @@ def test_tables_are_rebuilt_from_the_run_files(setup):
     assert row.dr_rmse_x_std == pytest.approx(values.std(ddof=1))
     assert row.dr_rmse_x_p95 == pytest.approx(np.percentile(values, 95))
     assert pd.read_parquet(folder.root / "runs.parquet").shape == (12, csv.shape[1])
+    # the mean's 95 % t interval over the 3 seeds: t(0.975, 2) = 4.3027
+    half = 4.302652730 * values.std(ddof=1) / np.sqrt(3)
+    assert row.dr_rmse_x_n == 3
+    assert row.dr_rmse_x_ci95_low == pytest.approx(values.mean() - half)
+    assert row.dr_rmse_x_ci95_high == pytest.approx(values.mean() + half)
+    assert agg.improvement_x_pct_n.eq(0).all()  # no finite value: n 0, no interval
+
+
+def test_sweep_tables_have_the_summaries_dtypes_and_a_long_form(setup):
+    grid, specs, folder = setup
+    for spec in specs:
+        result = fake_result(spec, 1.0 + spec.seed)
+        result["scenarios"][0]["paper_id"] = None  # a scenario that is not the paper's
+        for sc in result["scenarios"]:
+            sc["metrics"]["samples"] = 7.0
+            sc["counters"] = {"yaw_rate_dropped": 3}
+        folder.record(spec, result)
+    write_tables(folder, specs, grid.columns)
+    wide = pd.read_parquet(folder.root / "runs.parquet")
+    assert str(wide.paper_id.dtype) == "Int64" and wide.paper_id.isna().sum() == 6
+    assert wide.samples.dtype == np.int64 and wide.steps.dtype == np.int64
+    assert wide.yaw_rate_dropped.dtype == np.int64
+    long = pd.read_parquet(folder.root / "metrics.parquet")
+    assert len(long) == 2 * len(wide)  # dr and mm per run x scenario
+    assert list(long.columns[:6]) == ["run_id", "scenario", "paper_id", "seed", "speed_scale",
+                                      "estimator"]
+    assert list(long.estimator[:4]) == ["dr", "mm", "dr", "mm"]
+    assert str(long.paper_id.dtype) == "Int64" and long.samples.dtype == np.int64
+    first = long.iloc[1]
+    assert first.rmse_x == pytest.approx(0.5) and math.isnan(first.rmse_y)
+    assert pd.read_csv(folder.root / "metrics.csv").shape == long.shape
 
 
 def test_failures_are_listed_then_cleared_by_a_success(setup):
