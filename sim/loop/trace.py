@@ -2,8 +2,9 @@
 :class:`Trace`), read as ``trace.mm_x`` or ``trace["mm_x"]``. The localizers run beside the
 paper's add a column pair each, ``<name>_x`` and ``<name>_y``.
 
-``traces.parquet`` holds the columns in field order, then those pairs; the truth in the net
-frame stays in memory only (the closure test reads it). The dynamic world's truth has columns
+``traces.parquet`` holds the columns in field order, then those pairs, then the GNSS fixes'
+columns and every position's lat/lon and net-frame columns (:mod:`sim.outputs.georef`, which
+writes the truth's net-frame fields below among them). The dynamic world's truth has columns
 the kinematic one has not (course, sideslip, ...): optional fields, None (and no column) in the
 kinematic world, so its files and fingerprints keep their columns."""
 

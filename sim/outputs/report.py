@@ -12,7 +12,7 @@ from sim.outputs.paper_table import PAPER_TABLE_II
 
 
 def _f(value: float, width: int, digits: int = 3) -> str:
-    if value is None or (isinstance(value, float) and math.isnan(value)):
+    if value is None or _nan(value):
         return "-".rjust(width)
     return f"{value:{width}.{digits}f}"
 
@@ -77,7 +77,8 @@ def table_localizers(summary: pd.DataFrame, localizers: Sequence[str]) -> str:
 
 
 def _nan(v: object) -> bool:
-    return isinstance(v, float) and math.isnan(v)
+    """Missing: NaN, or pandas' NA (a nullable Int64 ``paper_id``)."""
+    return v is pd.NA or (isinstance(v, float) and math.isnan(v))
 
 
 def aligned(rows: Sequence[Sequence[str]]) -> str:

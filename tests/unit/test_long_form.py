@@ -76,3 +76,14 @@ def test_table_ii_shows_no_percentage_of_a_dead_reckoning_that_is_zero() -> None
     first, second = text.splitlines()[3:5]
     assert "50.0" in first and "—" not in first
     assert second.count("—") == 2 and "68666335" not in second
+
+
+def test_tables_of_a_summary_with_a_scenario_not_in_the_paper() -> None:
+    from sim.outputs.report import table_localizers
+
+    wide = tidy_dtypes(_wide({"dr": 1.0, "mm": 0.5, "projection": 0.7}, [3, None]))
+    assert wide.paper_id.isna().tolist() == [False, True]
+    lines = table_ii(wide).splitlines()
+    assert lines[3].lstrip().startswith("3 ") and "(not in the paper)" in lines[4]
+    text = table_localizers(wide, ["arc_length", "projection"])
+    assert "(not in the paper)" in text.splitlines()[-1]
