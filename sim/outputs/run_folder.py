@@ -39,6 +39,8 @@ def check_run_name(name: str, option: str = "--name") -> str:
     if not RUN_NAME.fullmatch(name) or ".." in name:
         raise ConfigError(option, "", f"{name!r} is not a run name: use letters, digits, '.', "
                           "'_' and '-' (one folder under results/runs/, no '/' or '..')")
+    if name == "latest":  # what `arcloc export latest` means: the newest run
+        raise ConfigError(option, name, "reserved for the newest run; choose another name")
     return name
 
 

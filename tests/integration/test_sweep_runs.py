@@ -191,3 +191,32 @@ def test_the_arcloc_console_script_runs_the_sweep_commands(tmp_path):
                           capture_output=True, text=True, cwd=REPO, timeout=60)
     assert proc.returncode == 2 and len(proc.stderr.strip().splitlines()) == 1
     assert "speed_scale: bad range" in proc.stderr
+
+
+def test_a_sweep_and_a_run_have_the_same_tables(tmp_path):
+    """The sweep's runs.parquet and metrics.parquet have a run's summary and long-form dtypes,
+    and a grid point equal to the profile is the run's numbers bit for bit."""
+    outcome, text = sweep(tmp_path, "same", vary=["can.yaw_rate.bias_dps=0,0.2"], seeds=1,
+                          jobs=1)
+    assert outcome.exit_code == 0, text
+    proc = subprocess.run([str(Path(sys.executable).parent / "arcloc"), "run", "-s", SCENARIO[0],
+                           "--set", "can.yaw_rate.bias_dps=0.2", "--no-plots", "--no-traces",
+                           "--results-dir", str(tmp_path), "--name", "one"],
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    run_wide = pd.read_parquet(tmp_path / "runs" / "one" / "summary.parquet")
+    sweep_wide = pd.read_parquet(outcome.folder / "runs.parquet")
+    common = [c for c in run_wide.columns if c in sweep_wide.columns]
+    assert {"paper_id", "samples", "steps", "dr_rmse_x", "yaw_rate_dropped"} <= set(common)
+    assert {c: str(run_wide[c].dtype) for c in common} == {
+        c: str(sweep_wide[c].dtype) for c in common}
+    point = sweep_wide[sweep_wide["can.yaw_rate.bias_dps"] == 0.2].reset_index(drop=True)
+    pd.testing.assert_frame_equal(point[[c for c in common if c != "profile"]],
+                                  run_wide[[c for c in common if c != "profile"]])
+    run_long = pd.read_parquet(tmp_path / "runs" / "one" / "metrics.parquet")
+    sweep_long = pd.read_parquet(outcome.folder / "metrics.parquet")
+    common = [c for c in run_long.columns if c in sweep_long.columns]
+    assert {"scenario", "paper_id", "seed", "estimator", "rmse_x", "samples"} <= set(common)
+    assert {c: str(run_long[c].dtype) for c in common} == {
+        c: str(sweep_long[c].dtype) for c in common}
+    assert len(sweep_long) == 2 * len(run_long)

@@ -116,3 +116,8 @@ def test_a_fresh_folder_never_replaces_another(tmp_path: Path) -> None:
         taken.publish()
     assert (tmp_path / first.name / "summary.csv").read_text() == "A"
     assert not list(tmp_path.glob(f".{first.name}.staging-*"))
+
+
+def test_latest_is_not_a_run_name() -> None:
+    with pytest.raises(ConfigError, match="reserved"):
+        check_run_name("latest")
