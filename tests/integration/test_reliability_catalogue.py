@@ -169,7 +169,7 @@ def test_10_an_improvement_is_a_change(world: World) -> None:
 def test_11_a_broken_unrelated_maneuver(world: World) -> None:
     (world.root / "y_junction" / "broken.toml").write_text("[route\n")
     world.before = world.outside()
-    proc = world.run("-s", "paper", "--no-plots")
+    proc = world.run("-s", "paper", "--no-plots", "--name", "paper")
     assert proc.returncode in (0, 1) and "skipped y_junction/broken" in proc.stderr
     summary = world.results / "runs" / "paper" / "summary.csv"
     assert summary.exists() and (summary.stat().st_mode & 0o777) == 0o666 & ~_umask()

@@ -33,8 +33,10 @@ def test_worked_example_runs_from_a_copied_folder(tmp_path, geometry, maneuver):
     assert check.returncode == 0, check.stdout + check.stderr
     run = arcloc("run", "-s", f"{geometry}/{maneuver}", "--results-dir", str(tmp_path / "r"))
     assert run.returncode == 0, run.stderr
-    summary = pd.read_csv(tmp_path / "r" / "runs" / "paper" / "summary.csv")
+    (folder,) = (tmp_path / "r" / "runs").glob("paper-*")  # a fresh folder, named in the output
+    assert str(folder.name) in run.stdout
+    summary = pd.read_csv(folder / "summary.csv")
     row = summary.iloc[0]
     assert row.scenario == f"{geometry}/{maneuver}"
     assert row.mm_rmse_x < 1.5 and row.mm_rmse_y < 1.5
-    assert (tmp_path / "r" / "runs" / "paper" / f"{geometry}__{maneuver}.png").exists()
+    assert (folder / f"{geometry}__{maneuver}.png").exists()
