@@ -117,6 +117,10 @@ class RunFolder:
                  tb: TracebackType | None) -> None:
         if not self.published:
             shutil.rmtree(self.staging, ignore_errors=True)
+        if not self.replace and self._lock_fd is not None:
+            # a fresh name has one writer ever: its lock file need not outlive it (a name
+            # that is reused keeps its lock file, so two writers always lock the same file)
+            (self.parent / f".{self.name}.lock").unlink(missing_ok=True)
         self._unlock()
 
     def _unlock(self) -> None:

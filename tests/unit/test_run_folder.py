@@ -116,6 +116,7 @@ def test_a_fresh_folder_never_replaces_another(tmp_path: Path) -> None:
         taken.publish()
     assert (tmp_path / first.name / "summary.csv").read_text() == "A"
     assert not list(tmp_path.glob(f".{first.name}.staging-*"))
+    assert not list(tmp_path.glob(".*.lock"))  # fresh names leave no lock files behind
 
 
 def test_latest_is_not_a_run_name() -> None:
