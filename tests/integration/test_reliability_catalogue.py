@@ -76,7 +76,7 @@ def test_1_scenario_data_cannot_write_files(world: World) -> None:
 
 def test_2_sigterm_leaves_no_child_and_no_half_folder(world: World) -> None:
     proc = subprocess.Popen([str(ARCLOC), "--scenarios-dir", str(world.root), "run",
-                             "--results-dir", str(world.results), "-s", "all"],
+                             "--results-dir", str(world.results), "-s", "all", "--name", "paper"],
                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
                             start_new_session=True,
                             env={**os.environ, "ARCLOC_CACHE": str(world.cache),
@@ -169,7 +169,7 @@ def test_10_an_improvement_is_a_change(world: World) -> None:
 def test_11_a_broken_unrelated_maneuver(world: World) -> None:
     (world.root / "y_junction" / "broken.toml").write_text("[route\n")
     world.before = world.outside()
-    proc = world.run("-s", "paper", "--no-plots")
+    proc = world.run("-s", "paper", "--no-plots", "--name", "paper")
     assert proc.returncode in (0, 1) and "skipped y_junction/broken" in proc.stderr
     summary = world.results / "runs" / "paper" / "summary.csv"
     assert summary.exists() and (summary.stat().st_mode & 0o777) == 0o666 & ~_umask()
