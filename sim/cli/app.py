@@ -13,19 +13,25 @@ from pathlib import Path
 
 from sim.child_processes import terminate_like_interrupt
 from sim.cli import bench, regress, run, scenarios, sweep, validate
+from sim.cli.help_format import apply_everywhere
 from sim.errors import EXIT_INTERNAL_ERROR, EXIT_USER_ERROR, ArclocError
+from sim.versions import package_version
 
 COMMAND_MODULES = (run, scenarios, regress, bench, sweep, validate)  # in the order of --help
 
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="arcloc", description=__doc__.splitlines()[0])
+    parser.add_argument("--version", action="version",
+                        version=f"arcloc {package_version('arcloc')}",
+                        help="print arcloc's version and exit")
     parser.add_argument("--debug", action="store_true", help="show tracebacks of errors")
     parser.add_argument("--scenarios-dir", type=Path, default=None,
                         help="folder of geometry folders (default: scenarios/ of this checkout)")
     sub = parser.add_subparsers(dest="command", required=True)
     for module in COMMAND_MODULES:
         module.add_parsers(sub)
+    apply_everywhere(parser)  # defaults shown in every --help, the commands' own line breaks kept
     return parser
 
 

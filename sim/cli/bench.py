@@ -55,8 +55,9 @@ def recorded_drive(result, lane_lonlat: np.ndarray):  # -> localizer.benchmark.R
 
 def add_parsers(sub: argparse._SubParsersAction) -> None:
     bench = sub.add_parser("bench", help="print speed figures (µs per step, wall times)")
-    bench.add_argument("--scenario", default="four_way/left_turn")
-    bench.add_argument("--profile", default="paper")
+    bench.add_argument("--scenario", default="four_way/left_turn", metavar="NAME",
+                       help="the drive measured: <geometry>/<maneuver>")
+    bench.add_argument("--profile", default="paper", help="sensor profile name or file")
     bench.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                        help="override a profile field, e.g. world.vehicle_model=dynamic")
     bench.set_defaults(handler=cmd_bench)

@@ -20,7 +20,8 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
                      help="<geometry>/<maneuver>; repeatable; 'all' for every scenario "
                      "(default: the paper's six)")
     run.add_argument("--profile", "-p", default="paper", help="sensor profile name or file")
-    run.add_argument("--seed", type=int, default=0)
+    run.add_argument("--seed", type=int, default=0,
+                     help="run seed: the noise of every sensor and of the driver derives from it")
     run.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                      help="override a profile field, e.g. can.yaw_rate.bias_dps=0.2")
     run.add_argument("--name", help="results/runs/<name>/ (default: the profile name)")

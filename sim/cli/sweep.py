@@ -47,7 +47,8 @@ def add_parsers(subparsers: argparse._SubParsersAction) -> None:
     sweep.add_argument("--profile", "-p", default="paper", help="sensor profile name or file")
     sweep.add_argument("--seeds", type=int, default=1, metavar="K",
                        help="repetitions of every grid point, seeds first-seed.. (default 1)")
-    sweep.add_argument("--first-seed", type=int, default=0, metavar="S")
+    sweep.add_argument("--first-seed", type=int, default=0, metavar="S",
+                       help="the first of the --seeds consecutive seeds")
     sweep.add_argument("--jobs", "-j", type=int, default=None, metavar="N",
                        help="worker processes (default: the number of cores); with "
                        "--scheduler local, the LocalCluster's workers")
