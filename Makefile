@@ -17,7 +17,7 @@ run: $(STAMP)
 
 test: $(STAMP)
 	$(VENV)/bin/ruff check .
-	$(VENV)/bin/python -m pytest -q
+	$(VENV)/bin/python -m pytest -q --junitxml results/regress/pytest-junit.xml
 	MPLBACKEND=Agg $(VENV)/bin/arcloc regress --junit results/regress/junit.xml
 
 regress: $(STAMP)

@@ -28,6 +28,10 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     regress.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                          help="override a profile field (to try a change against the baseline)")
     regress.add_argument("--junit", type=Path, default=None, help="write JUnit XML here")
+    regress.add_argument("--summary", type=Path, default=None,
+                         help="write the Markdown summary here (default: "
+                         "results/regress/summary.md; also appended to $GITHUB_STEP_SUMMARY "
+                         "when that is set)")
     regress.add_argument("--accept-better", action="store_true",
                          help="let a metric that improved beyond its tolerance pass (default: "
                          "reported as CHANGED, exit 1, so the baseline is updated deliberately)")
@@ -51,7 +55,7 @@ def cmd_regress(args: argparse.Namespace) -> int:
                               "file, not overrides")
         profile = args.profile or "paper"
         seeds = list(range(args.seeds or 3))
-        _, means = run_metrics(profile, {}, seeds, args.scenarios_dir)
+        _, means, _ = run_metrics(profile, {}, seeds, args.scenarios_dir)
         regress.write_baseline(folder, profile, seeds, means, args.scenarios_dir,
                                package_version("arcloc"))
         print(table_ii(means))
@@ -62,7 +66,7 @@ def cmd_regress(args: argparse.Namespace) -> int:
     baseline = regress.load_baseline_metrics(folder)
     profile = args.profile or header["profile"]
     seeds = list(range(args.seeds)) if args.seeds else list(header["seeds"])
-    _, means = run_metrics(profile, overrides, seeds, args.scenarios_dir)
+    _, means, seconds = run_metrics(profile, overrides, seeds, args.scenarios_dir)
     verdicts = regress.compare(means, baseline, tolerances, folder / regress.BASELINE_METRICS,
                                args.accept_better)
     print(regress.verdict_table(verdicts))
@@ -70,13 +74,17 @@ def cmd_regress(args: argparse.Namespace) -> int:
     print(table_ii(means))
     print()
     print(table_localizers(means, ("arc_length", *regress.REGRESS_LOCALIZERS)))
-    if args.junit:
-        regress.write_junit(args.junit, verdicts)
     from sim.scenario.sensor_profile import profile_path
 
     current = hashlib.sha256(profile_path(profile, args.scenarios_dir).read_bytes()).hexdigest()
-    if current != header.get("profile_sha256"):
+    same_profile = current == header.get("profile_sha256")
+    if not same_profile:
         print(f"note: {profile} differs from the profile the baseline was recorded with")
+    config = {"profile": profile, "seeds": seeds, "overrides": overrides,
+              "profile_sha256": current, "profile_matches_baseline": same_profile,
+              "arcloc_version": package_version("arcloc"),
+              "baseline_arcloc_version": header.get("arcloc_version")}
+    _write_reports(args, verdicts, config, seconds)
     failed = [v for v in verdicts if not v.passed]
     print(f"\nregress: {len(verdicts) - len(failed)} passed, {len(failed)} failed "
           f"(profile {profile}, seeds {seeds}, baseline arcloc {header.get('arcloc_version')})")
@@ -91,9 +99,27 @@ def cmd_regress(args: argparse.Namespace) -> int:
     return 1 if failed else 0
 
 
+def _write_reports(args: argparse.Namespace, verdicts: list, config: dict[str, Any],
+                   seconds: dict[str, float]) -> None:
+    """JUnit XML (with ``--junit``) and the Markdown summary for CI pages."""
+    from sim.outputs import regress
+    from sim.outputs.regress_summary import summary_markdown, write_summary
+    from sim.outputs.results import default_results_dir
+
+    if args.junit:
+        regress.write_junit(args.junit, verdicts, config, seconds)
+    summary = args.summary or default_results_dir() / "regress" / "summary.md"
+    written = write_summary(summary, summary_markdown(verdicts, config))
+    print(f"summary: {', '.join(display_path(p) for p in written)}")
+
+
 def run_metrics(profile_name: str, overrides: dict[str, Any], seeds: list[int],
-                scenarios_dir: Path | None) -> tuple[pd.DataFrame, pd.DataFrame]:
-    """All runs (one row per scenario × seed) and their per-scenario means."""
+                scenarios_dir: Path | None
+                ) -> tuple[pd.DataFrame, pd.DataFrame, dict[str, float]]:
+    """All runs (one row per scenario × seed), their per-scenario means, and each scenario's
+    wall time over the seeds [s]."""
+    import time
+
     from sim.loop.closed_loop import run_scenario
     from sim.outputs import regress
     from sim.outputs.results import summary_frame
@@ -102,7 +128,12 @@ def run_metrics(profile_name: str, overrides: dict[str, Any], seeds: list[int],
 
     profile = load_profile(profile_name, overrides, scenarios_dir)
     scenarios = resolve(None, scenarios_dir)
-    runs = summary_frame([run_scenario(sc, profile, seed, localizers=regress.REGRESS_LOCALIZERS)
-                          for sc in scenarios for seed in seeds])
+    results, seconds = [], {}
+    for sc in scenarios:
+        started = time.perf_counter()
+        results += [run_scenario(sc, profile, seed, localizers=regress.REGRESS_LOCALIZERS)
+                    for seed in seeds]
+        seconds[sc.name] = time.perf_counter() - started
+    runs = summary_frame(results)
     means = runs.groupby("scenario", sort=False).mean(numeric_only=True).reset_index()
-    return runs, means
+    return runs, means, seconds

@@ -133,14 +133,26 @@ def verdict_table(verdicts: list[Verdict]) -> str:
     return "\n".join(lines)
 
 
-def write_junit(path: Path, verdicts: list[Verdict]) -> None:
+def write_junit(path: Path, verdicts: list[Verdict], properties: dict[str, Any] | None = None,
+                scenario_seconds: dict[str, float] | None = None) -> None:
+    """One testsuite, a testcase per verdict. ``properties`` (profile, seeds, ...) become the
+    suite's ``<properties>``; ``scenario_seconds`` [s], the wall time of running a scenario over
+    the seeds, is shared evenly by its cases (comparing is free, running is the cost)."""
     from sim.atomic_files import write_atomic
 
+    seconds = scenario_seconds or {}
+    cases = {s: sum(v.scenario == s for v in verdicts) for s in {v.scenario for v in verdicts}}
     failures = sum(not v.passed for v in verdicts)
     suite = ET.Element("testsuite", name="arcloc.regress", tests=str(len(verdicts)),
-                       failures=str(failures), errors="0")
+                       failures=str(failures), errors="0",
+                       time=f"{sum(seconds.get(s, 0.0) for s in cases):.3f}")
+    if properties:
+        props = ET.SubElement(suite, "properties")
+        for name, value in properties.items():
+            ET.SubElement(props, "property", name=name, value=str(value))
     for v in verdicts:
-        case = ET.SubElement(suite, "testcase", classname=f"regress.{v.scenario}", name=v.metric)
+        case = ET.SubElement(suite, "testcase", classname=f"regress.{v.scenario}", name=v.metric,
+                             time=f"{seconds.get(v.scenario, 0.0) / cases[v.scenario]:.3f}")
         if not v.passed:
             failure = ET.SubElement(case, "failure", message=(
                 f"{v.scenario} {v.metric}: {v.now:.4f} vs baseline {v.baseline:.4f} "
@@ -148,8 +160,18 @@ def write_junit(path: Path, verdicts: list[Verdict]) -> None:
             failure.text = failure.get("message")
     tree = ET.ElementTree(ET.Element("testsuites"))
     tree.getroot().append(suite)
-    path.parent.mkdir(parents=True, exist_ok=True)
+    make_parent(path)
     write_atomic(path, lambda p: tree.write(p, encoding="utf-8", xml_declaration=True))
+
+
+def make_parent(path: Path) -> None:
+    """Create the folder of an output file; a one-line error when it cannot be."""
+    from sim.errors import ArclocError
+
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise ArclocError(f"{path.parent}: cannot be created: {exc.strerror}") from None
 
 
 def write_baseline(folder: Path, profile_name: str, seeds: list[int], means: pd.DataFrame,

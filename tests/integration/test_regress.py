@@ -88,3 +88,28 @@ def test_an_improvement_beyond_the_tolerance_is_a_change_to_record(tmp_path):
     assert "CHANGED" not in accepted.stdout.split("regress:")[1]
     failed = int(accepted.stdout.split(" passed, ")[1].split(" failed")[0])
     assert failed == accepted.stdout.count("\nREGRESSION ")  # only what got worse fails
+
+
+def test_summary_markdown_step_summary_and_junit_properties(tmp_path):
+    junit, summary, step = tmp_path / "j.xml", tmp_path / "out" / "summary.md", tmp_path / "s.md"
+    step.write_text("earlier step\n")
+    proc = subprocess.run(
+        [str(ARCLOC), "regress", "--seeds", "1", "--set", "localizer.batch_size=3000",
+         "--junit", str(junit), "--summary", str(summary)], capture_output=True, text=True,
+        cwd=REPO, timeout=300, env={"PATH": "/usr/bin", "GITHUB_STEP_SUMMARY": str(step)})
+    assert proc.returncode == 1, proc.stdout + proc.stderr
+    text = summary.read_text()
+    assert text.startswith("## ❌ arcloc regress:")
+    assert "- overrides: `{'localizer.batch_size': 3000}`" in text
+    results = [line.split("|")[1].strip() for line in text.splitlines()
+               if line.startswith("| ") and "scenario" not in line]
+    assert len(results) == 120 and results[0] == "FAIL"
+    assert results == sorted(results, key=["FAIL", "CHANGED", "better", "pass"].index)
+    assert step.read_text() == "earlier step\n" + text + "\n"  # appended, not replaced
+    suite = ET.parse(junit).getroot().find("testsuite")
+    props = {p.get("name"): p.get("value") for p in suite.find("properties")}
+    assert props["profile"] == "paper" and props["seeds"] == "[0]"
+    assert props["overrides"] == "{'localizer.batch_size': 3000}"
+    times = [float(c.get("time")) for c in suite.findall("testcase")]
+    assert len(times) == 120 and all(t > 0 for t in times)
+    assert abs(sum(times) - float(suite.get("time"))) < 0.01 * len(times)
