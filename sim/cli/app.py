@@ -12,13 +12,13 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from sim.child_processes import terminate_like_interrupt
-from sim.cli import bench, fields, regress, run, scenarios, sweep, validate
+from sim.cli import bench, fields, regress, report, run, scenarios, sweep, validate
 from sim.cli.help_format import apply_everywhere
 from sim.errors import EXIT_INTERNAL_ERROR, EXIT_USER_ERROR, ArclocError
 from sim.versions import package_version
 
 # in the order of --help
-COMMAND_MODULES = (run, scenarios, regress, bench, sweep, fields, validate)
+COMMAND_MODULES = (run, report, scenarios, regress, bench, sweep, fields, validate)
 
 
 def build_parser() -> argparse.ArgumentParser:
