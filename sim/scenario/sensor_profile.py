@@ -118,6 +118,7 @@ class SensorProfile:
     world: WorldModel           # [world] and [vehicle.dynamics] (sim.scenario.world_profile)
     sensor_physics: SensorPhysics  # the gyro's bias process, the wheel-speed sensor
     map_error: MapError = MapError()  # the localizer's map vs the true lane ([map])
+    overrides: tuple[tuple[str, Any], ...] = ()  # the dotted-key overrides applied (--set)
 
 
 def profile_path(name_or_path: str, root: Path | None = None) -> Path:
@@ -173,7 +174,8 @@ def load_profile(name_or_path: str, overrides: dict[str, Any] | None = None,
     map_error = read_map(top.table("map", {}))
     top.finish()
     return SensorProfile(path.stem, path, description, step, vehicle, driver, can, gps,
-                         localizer, variation, can_faults, world, physics, map_error)
+                         localizer, variation, can_faults, world, physics, map_error,
+                         tuple((overrides or {}).items()))
 
 
 def _vehicle(v: Table) -> VehicleModel:
