@@ -60,6 +60,9 @@ def add_parsers(subparsers: argparse._SubParsersAction) -> None:
                        help="where sweeps/ goes (default: results/ of this checkout)")
     sweep.add_argument("--traces", action="store_true",
                        help="also write per-step traces, one Parquet file per run")
+    sweep.add_argument("--localizer", "-l", action="append", default=[], metavar="NAME",
+                       help="also run this localizer beside the paper's in every run and record "
+                       "its metrics (repeatable; 'all'): heading_profile, projection")
     sweep.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
     sweep.add_argument("--dry-run", action="store_true",
                        help="print the grid's size and first points; run nothing")
@@ -96,7 +99,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         results_dir=args.results_dir, scenarios_dir=getattr(args, "scenarios_dir", None),
         traces=args.traces, plots=not args.no_plots, dry_run=args.dry_run, rerun=args.rerun,
         max_runs=args.max_runs,
-        progress=args.progress,
+        progress=args.progress, localizers=list(args.localizer),
     )
     return run_sweep(request).exit_code
 

@@ -50,6 +50,7 @@ class SweepRequest:
     rerun: bool = False
     max_runs: int = 100_000         # --max-runs: a bigger grid is refused before it is built
     progress: str = "auto"          # auto | bar | lines | none
+    localizers: list[str] = field(default_factory=list)  # --localizer: names or 'all'
     out: TextIO | None = None       # summary (default stdout)
     err: TextIO | None = None       # progress and notes (default stderr)
 
@@ -74,6 +75,7 @@ class SweepOutcome:
 def prepare(request: SweepRequest) -> tuple[SweepInputs, Grid, str, SweepFolder, InputBundle,
                                            list[RunSpec], int]:
     """Everything that is checked before any run: the inputs, the grid and its validation."""
+    from sim.cli.run import resolve_localizers
     from sim.outputs.results import default_results_dir
     from sim.scenario import loading as scenario_mod
     from sim.scenario.sensor_profile import profile_path
@@ -109,7 +111,8 @@ def prepare(request: SweepRequest) -> tuple[SweepInputs, Grid, str, SweepFolder,
     bundle = make_bundle(inputs)
     # a large dry run shows its first points without hashing every run's id
     limit = DRY_RUN_POINTS if request.dry_run and grid.runs > DRY_RUN_COUNTED else None
-    specs = run_specs(grid, inputs, bundle, folder.traces if request.traces else None, limit)
+    specs = run_specs(grid, inputs, bundle, folder.traces if request.traces else None, limit,
+                      resolve_localizers(request.localizers))
     return inputs, grid, name, folder, bundle, specs, jobs
 
 
@@ -160,7 +163,8 @@ def run_sweep(request: SweepRequest) -> SweepOutcome:
     if request.plots and len(tidy) and grid.columns:
         from sim.sweep.plots import plot_sweep
 
-        plots = plot_sweep(tidy, grid.columns, folder.plots)
+        plots = plot_sweep(tidy, grid.columns, folder.plots,
+                           {a.field.name: a.field.target for a in grid.axes})
     outcome.wall_s = time.perf_counter() - started
 
     failed_total = len(failures)
@@ -237,6 +241,7 @@ def _manifest(request: SweepRequest, inputs: SweepInputs, grid: Grid, name: str,
                     "values": list(a.values)} for a in grid.axes],
         "set": {"profile": grid.fixed_profile, "scenario": grid.fixed_scenario},
         "seeds": list(grid.seeds),
+        "localizers": list(specs[0].task.localizers) if specs else [],
         "runs": [s.run_id for s in specs],
         "traces": request.traces,
     }

@@ -102,9 +102,11 @@ class RunSpec:
 
 
 def run_specs(grid: Grid, inputs: SweepInputs, bundle: InputBundle,
-              traces_dir: Path | None, limit: int | None = None) -> list[RunSpec]:
+              traces_dir: Path | None, limit: int | None = None,
+              localizers: tuple[str, ...] = ()) -> list[RunSpec]:
     """Every run of the grid (the first ``limit`` only, if given), points in product order,
-    seeds innermost."""
+    seeds innermost. ``localizers`` (the paper's first) run beside the paper's in every run;
+    they enter the run id only when there are others, so the ids of sweeps without them stay."""
     ver = versions()
     profile_rel = f"{PROFILE_DIR}/{inputs.profile_path.name}"
     digest = {rel: sha256(data) for rel, data in bundle.files.items()}
@@ -128,6 +130,8 @@ def run_specs(grid: Grid, inputs: SweepInputs, bundle: InputBundle,
                       "overrides": scenario_overrides} for s, rel, geometry in scenario_files),
                     key=lambda d: d["name"]),
             }
+            if len(localizers) > 1:
+                config["localizers"] = list(localizers)
             run_id = sha256(canonical_json(config).encode())[:ID_LENGTH]
             task = RunTask(
                 run_id=run_id, seed=seed, profile=profile_rel,
@@ -136,6 +140,7 @@ def run_specs(grid: Grid, inputs: SweepInputs, bundle: InputBundle,
                                 for s, rel, _ in scenario_files),
                 arcloc_version=ver["arcloc"], code_digest=ver["code"],
                 traces_path=str(traces_dir / f"{run_id}.parquet") if traces_dir else None,
+                localizers=localizers if len(localizers) > 1 else (),
             )
             specs.append(RunSpec(len(specs), point, seed, task))
             if limit is not None and len(specs) >= limit:

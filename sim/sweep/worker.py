@@ -62,6 +62,7 @@ class RunTask:
     arcloc_version: str
     code_digest: str = ""       # the sweep's sim/ + localizer/ digest: a worker must match it
     traces_path: str | None = None
+    localizers: tuple[str, ...] = ()  # run beside the paper's (--localizer), its name first
 
 
 def init_worker(bundle: InputBundle) -> None:
@@ -214,7 +215,7 @@ def _run(task: RunTask, root: Path) -> tuple[list[dict[str, Any]], str | None]:
         if path.parent not in geometries:
             geometries[path.parent] = load_geometry(path.parent)
         scenario = load_scenario(path, geometries[path.parent], ref.overrides or None)
-        result = run_scenario(scenario, profile, task.seed)  # errors name the scenario file
+        result = run_scenario(scenario, profile, task.seed, localizers=task.localizers)
         rows.append({"scenario": scenario.name, "paper_id": scenario.paper_id,
                      "metrics": dict(result.metrics), "steps": result.steps,
                      "counters": dict(result.counters)})
