@@ -20,8 +20,12 @@ output: results/sweeps/<name>/: runs/<id>.json (one per finished run), runs.csv/
 (one row per run x scenario), aggregate.csv/.parquet (mean, std, p95 over seeds), failures.csv,
 plots/<metric>__<field>.png, traces/<id>.parquet with --traces (on a remote cluster the results
 folder must then be shared with the workers).
+--config sweep.toml: top-level profile, scenarios, seeds, first_seed, localizers, name, jobs,
+scheduler, traces; tables [vary] (field = [values] or "a:b:n") and [set] (field = value);
+dotted field names as on the command line (`arcloc fields` lists them with units).
 examples:
   arcloc sweep --vary can.yaw_rate.bias_dps=0,0.1,0.2 --vary speed_scale=0.6:1.4:5 --seeds 3
+  arcloc sweep --config sweep.toml --seeds 10 -l projection
   arcloc sweep --vary batch_size=5,10,25,50 -s four_way/left_turn --dry-run
   arcloc sweep --vary gps.white_std_m=0:0.5:6 --scheduler tcp://host:8786
 """
@@ -44,11 +48,16 @@ def add_parsers(subparsers: argparse._SubParsersAction) -> None:
     sweep.add_argument("--scenario", "-s", action="append", dest="scenarios", metavar="NAME",
                        help="<geometry>/<maneuver>; repeatable; 'all' for every scenario "
                        "(default: the paper's six)")
-    sweep.add_argument("--profile", "-p", default="paper", help="sensor profile name or file")
-    sweep.add_argument("--seeds", type=int, default=1, metavar="K",
+    sweep.add_argument("--config", type=Path, default=None, metavar="SWEEP.TOML",
+                       help="the sweep's fields, seeds, profile, scenarios, localizers in a TOML "
+                       "file (see below); flags given as well override it")
+    # None: not given, so a --config file's value (or the stated default) applies
+    sweep.add_argument("--profile", "-p", default=None,
+                       help="sensor profile name or file (default: paper)")
+    sweep.add_argument("--seeds", type=int, default=None, metavar="K",
                        help="repetitions of every grid point, seeds first-seed.. (default 1)")
-    sweep.add_argument("--first-seed", type=int, default=0, metavar="S",
-                       help="the first of the --seeds consecutive seeds")
+    sweep.add_argument("--first-seed", type=int, default=None, metavar="S",
+                       help="the first of the --seeds consecutive seeds (default 0)")
     sweep.add_argument("--jobs", "-j", type=int, default=None, metavar="N",
                        help="worker processes (default: the number of cores); with "
                        "--scheduler local, the LocalCluster's workers")
@@ -89,19 +98,36 @@ def add_parsers(subparsers: argparse._SubParsersAction) -> None:
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
+    from sim.errors import ConfigError
     from sim.scenario.overrides import parse_assignment
+    from sim.sweep.config_file import load_sweep_config, merged_fixed, merged_vary, relocated
     from sim.sweep.run import SweepRequest, run_sweep
 
+    config = load_sweep_config(args.config) if args.config else None
+    vary, vary_origin = merged_vary(config, list(args.vary))
+    fixed, set_origin = merged_fixed(config, [parse_assignment(a) for a in args.set])
+
+    def pick(flag: object, key: str, default: object) -> object:
+        """The flag if given, else the file's value, else the default."""
+        from_file = getattr(config, key) if config else None
+        return flag if flag is not None else from_file if from_file is not None else default
+
+    localizers = args.localizer or (config.localizers if config and config.localizers else [])
     request = SweepRequest(
-        vary=list(args.vary), fixed=[parse_assignment(a) for a in args.set],
-        scenarios=args.scenarios, profile=args.profile, seeds=args.seeds,
-        first_seed=args.first_seed, jobs=args.jobs, scheduler=args.scheduler, name=args.name,
+        vary=vary, fixed=fixed, scenarios=pick(args.scenarios, "scenarios", None),
+        profile=pick(args.profile, "profile", "paper"), seeds=pick(args.seeds, "seeds", 1),
+        first_seed=pick(args.first_seed, "first_seed", 0), jobs=pick(args.jobs, "jobs", None),
+        scheduler=pick(args.scheduler, "scheduler", None), name=pick(args.name, "name", None),
         results_dir=args.results_dir, scenarios_dir=getattr(args, "scenarios_dir", None),
-        traces=args.traces, plots=not args.no_plots, dry_run=args.dry_run, rerun=args.rerun,
-        max_runs=args.max_runs,
-        progress=args.progress, localizers=list(args.localizer),
+        traces=args.traces or bool(config and config.traces), plots=not args.no_plots,
+        dry_run=args.dry_run, rerun=args.rerun, max_runs=args.max_runs,
+        progress=args.progress, localizers=list(localizers),
     )
-    return run_sweep(request).exit_code
+    try:
+        return run_sweep(request).exit_code
+    except ConfigError as exc:
+        raise relocated(exc, config, {**vary_origin, **set_origin},
+                        not args.localizer and bool(config and config.localizers)) from None
 
 
 def cmd_sweep_bench(args: argparse.Namespace) -> int:
