@@ -7,7 +7,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-RUN_HELP = "a run: its name under results/runs/ or the path of its folder"
+RUN_HELP = "a run: its name under results/runs/, 'latest' (the newest), or its folder's path"
 
 
 def add_parsers(sub: argparse._SubParsersAction) -> None:

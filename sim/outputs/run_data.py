@@ -53,9 +53,26 @@ def estimators(columns: list[str]) -> list[str]:
     return sorted(prefixes, key=lambda p: (p != "dr", p != "mm"))
 
 
+LATEST = "latest"
+
+
+def run_folders(runs_dir: Path) -> list[Path]:
+    """The run folders under ``runs_dir`` (holding a summary), oldest first."""
+    if not runs_dir.is_dir():
+        return []
+    found = [p for p in runs_dir.iterdir() if p.is_dir() and not p.name.startswith(".")
+             and (p / SUMMARY_CSV).is_file()]
+    return sorted(found, key=lambda p: ((p / SUMMARY_CSV).stat().st_mtime_ns, p.name))
+
+
 def resolve_run(text: str, runs_dir: Path, option: str = "RUN") -> Path:
-    """The folder of the run ``text``: a name under ``runs_dir``, else a path to a run folder;
-    a one-line :class:`ConfigError` otherwise."""
+    """The folder of the run ``text``: a name under ``runs_dir``, ``latest`` (the newest run
+    there), else a path to a run folder; a one-line :class:`ConfigError` otherwise."""
+    if text == LATEST and not (runs_dir / LATEST).is_dir():
+        folders = run_folders(runs_dir)
+        if not folders:
+            raise ConfigError(option, text, f"no finished run in {display_path(runs_dir)}")
+        return folders[-1]
     if RUN_NAME.fullmatch(text) and ".." not in text:
         candidate = runs_dir / text
         if candidate.is_dir():
@@ -66,10 +83,9 @@ def resolve_run(text: str, runs_dir: Path, option: str = "RUN") -> Path:
     path = Path(text)
     if path.is_dir():
         return _checked(path, option, text)
-    known = sorted(p.name for p in runs_dir.iterdir() if p.is_dir()
-                   and not p.name.startswith(".")) if runs_dir.is_dir() else []
-    hint = f"; runs there: {', '.join(known[:8])}{' ...' if len(known) > 8 else ''}" if known \
-        else ""
+    known = [p.name for p in run_folders(runs_dir)][::-1]  # newest first
+    hint = f"; runs there, newest first: {', '.join(known[:8])}" + (
+        " ..." if len(known) > 8 else "") if known else ""
     raise ConfigError(option, text, f"no such run (neither {display_path(runs_dir)}/{text} "
                       f"nor a folder){hint}")
 

@@ -95,5 +95,18 @@ def test_names_resolve_under_runs_and_paths_must_be_run_folders(tmp_path, monkey
     for bad in ("plain", "../..", "/", "missing", "", "a/../../b"):
         with pytest.raises(ConfigError):
             resolve_run(bad, runs)
-    with pytest.raises(ConfigError, match="runs there: link, ok"):
+    with pytest.raises(ConfigError, match="runs there, newest first: "):
         resolve_run("missing", runs)
+
+
+def test_latest_is_the_newest_run(tmp_path):
+    import os
+
+    runs = tmp_path / "runs"
+    with pytest.raises(ConfigError, match="no finished run"):
+        resolve_run("latest", runs)
+    old, new = _folder(runs / "b-old"), _folder(runs / "a-new")
+    os.utime(old / "summary.csv", ns=(1, 1_000))
+    os.utime(new / "summary.csv", ns=(1, 2_000))
+    _folder(runs / ".hidden-staging")
+    assert resolve_run("latest", runs) == new
