@@ -11,6 +11,9 @@ from sim.atomic_files import write_atomic
 from sim.outputs.run_figure import RunView
 
 if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+
     from sim.loop.closed_loop import RunResult
 
 
@@ -22,13 +25,23 @@ def run_view(result: RunResult) -> RunView:
                    result.profile.overrides, (s.maneuver_start_m, s.maneuver_end_m))
 
 
-def plot_run(result: RunResult | RunView, path: Path) -> None:
-    """Write the figure of ``result`` (:func:`sim.outputs.run_figure.draw_run`) as a PNG to
-    ``path`` (atomically)."""
-    from sim.outputs.run_figure import draw_run
+def plot_run(result: RunResult | RunView, path: Path | None = None,
+             ax: Axes | None = None) -> Figure:
+    """The figure of ``result`` (:func:`sim.outputs.run_figure.draw_run`) in a new Figure, or
+    only its map panel drawn into ``ax``; written as a PNG to ``path`` (atomically) if given.
+    Never touches pyplot or the matplotlib backend (a notebook's inline plots keep working)."""
+    from sim.outputs.run_figure import draw_map_panel, draw_run
 
-    fig = draw_run(result if isinstance(result, RunView) else run_view(result))
-    write_atomic(path, lambda p: fig.savefig(p, dpi=110, format="png"))
+    view = result if isinstance(result, RunView) else run_view(result)
+    if ax is not None:
+        draw_map_panel(view, ax)
+        fig = ax.figure
+    else:
+        fig = draw_run(view)
+    if path is not None:
+        write_atomic(path, lambda p: fig.savefig(p, dpi=110, format="png",
+                                                 bbox_inches="tight" if ax is not None else None))
+    return fig
 
 
 def _import_matplotlib() -> None:

@@ -137,6 +137,23 @@ def _draw_errors(ax_x: Axes, ax_y: Axes, view: RunView, series: list[Estimate],
     ax_y.set_xlabel("time since the outage began [s]")
 
 
+def _frame_outage(ax: Axes, view: RunView, series: list[Estimate]) -> None:
+    tr, out = view.trace, view.trace.outage
+    _square_limits(ax, np.concatenate([[0.0], tr.truth_x[out], *(e.x for e in series)]),
+                   np.concatenate([[0.0], tr.truth_y[out], *(e.y for e in series)]),
+                   MAP_MARGIN_M)
+
+
+def draw_map_panel(view: RunView, ax: Axes) -> None:
+    """Only the map over the outage, into a caller's ``ax`` (a notebook's), its legend outside
+    the axes on the right."""
+    series = estimates(view)
+    _draw_map(ax, view, series, maneuver_steps(view.trace, view.maneuver_m))
+    _frame_outage(ax, view, series)
+    ax.set_title(view.title, fontsize=9)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=8, frameon=False)
+
+
 def draw_run(view: RunView, fig: Figure | None = None) -> Figure:
     """The run's figure (four axes: map, zoomed maneuver, X error, Y error) on ``fig`` (a new
     :class:`~matplotlib.figure.Figure` if None)."""
@@ -155,12 +172,10 @@ def draw_run(view: RunView, fig: Figure | None = None) -> Figure:
     for ax in (ax_map, ax_zoom):
         _draw_map(ax, view, series, steps)
     ax_map.set_title("the outage", fontsize=10)
-    _square_limits(ax_map, np.concatenate([[0.0], tr.truth_x[out], *(e.x for e in series)]),
-                   np.concatenate([[0.0], tr.truth_y[out], *(e.y for e in series)]),
-                   MAP_MARGIN_M)
+    _frame_outage(ax_map, view, series)
     # centred on the truth half way through the maneuver; a long one is shown in part, at a
     # scale where decimetres remain visible
-    zoom = steps if steps.size else np.flatnonzero(out)
+    zoom = steps if steps.size else np.flatnonzero(out) if out.any() else np.arange(out.size)
     mid = zoom[zoom.size // 2]
     x0, x1, y0, y1 = _square_limits(ax_zoom, tr.truth_x[zoom], tr.truth_y[zoom], ZOOM_MARGIN_M,
                                     ZOOM_HALF_M, (tr.truth_x[mid], tr.truth_y[mid]))

@@ -82,3 +82,17 @@ def test_plot_run_writes_a_png(result, tmp_path):
     path = tmp_path / "run.png"
     plot_run(result, path)
     assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_plot_run_returns_the_figure_or_draws_the_map_into_an_axes(result, tmp_path):
+    from matplotlib.figure import Figure
+
+    fig = plot_run(result)
+    assert isinstance(fig, Figure) and len(fig.axes) == 4
+    own = Figure()
+    ax = own.add_subplot()
+    assert plot_run(result, tmp_path / "map.png", ax=ax) is own
+    labels = [line.get_label() for line in ax.lines]
+    assert "truth (rear axle)" in labels and len(own.axes) == 1
+    assert ax.get_legend() is not None and ax.get_aspect() == 1.0
+    assert (tmp_path / "map.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
