@@ -32,9 +32,10 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
 def cmd_export(args: argparse.Namespace) -> int:
     from sim.atomic_files import write_atomic
     from sim.outputs.export import SUFFIX, writer
-    from sim.outputs.run_lookup import find_run, read_manifest
+    from sim.outputs.results import default_results_dir
+    from sim.outputs.run_data import read_manifest, resolve_run
 
-    folder = find_run(args.run, args.results_dir)
+    folder = resolve_run(args.run, (args.results_dir or default_results_dir()) / "runs")
     manifest = read_manifest(folder)
     traces = read_traces(folder)
     available = list(dict.fromkeys(traces["scenario"]))

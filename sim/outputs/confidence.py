@@ -47,7 +47,11 @@ def betainc(a: float, b: float, x: float) -> float:
 
 def t_cdf(t: float, df: float) -> float:
     """P(T <= t) for Student's t with ``df`` degrees of freedom."""
-    tail = 0.5 * betainc(df / 2.0, 0.5, df / (df + t * t))
+    t2 = t * t
+    if t2 < df:  # near 0, df / (df + t^2) rounds to 1: integrate from the centre instead
+        half = 0.5 * betainc(0.5, df / 2.0, t2 / (df + t2))
+        return 0.5 + half if t >= 0 else 0.5 - half
+    tail = 0.5 * betainc(df / 2.0, 0.5, df / (df + t2))
     return 1.0 - tail if t >= 0 else tail
 
 

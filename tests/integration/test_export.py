@@ -161,7 +161,7 @@ def test_bad_requests_are_one_line(run: Path, args: list[str], words: list[str])
 
 def test_an_unknown_run_and_a_run_without_traces(run: Path) -> None:
     proc = arcloc("export", "nope", "-f", "gpx", "--results-dir", str(run))
-    assert proc.returncode == 2 and "RUN: nope: no run of that name" in proc.stderr
+    assert proc.returncode == 2 and "RUN: nope: no such run" in proc.stderr
     assert "ex" in proc.stderr  # the runs there are named
     proc = arcloc("run", "-s", "four_way/left_turn", "--no-plots", "--no-traces",
                   "--results-dir", str(run), "--name", "bare")

@@ -48,7 +48,7 @@ import sim
 r = sim.run("four_way/straight")
 from matplotlib.figure import Figure
 fig = r.plot()
-assert isinstance(fig, Figure) and len(fig.axes) == 2, fig.axes
+assert isinstance(fig, Figure) and len(fig.axes) == 4, fig.axes
 assert "matplotlib.pyplot" not in sys.modules
 assert matplotlib.get_backend() == backend, (backend, matplotlib.get_backend())
 other = Figure()
@@ -121,6 +121,6 @@ def test_the_notebook_example_runs() -> None:
     proc = subprocess.run([sys.executable, str(REPO / "examples" / "notebook_api.py")],
                           capture_output=True, text=True, timeout=600, cwd=REPO, env=env)
     assert proc.returncode == 0, proc.stderr
-    assert "Figure 2 panels" in proc.stdout
+    assert "Figure 4 panels" in proc.stdout
     assert "did you mean four_way/left_turn" in proc.stdout
     assert "heading_profile" in proc.stdout and "roundabout/through" in proc.stdout
