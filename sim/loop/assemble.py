@@ -13,7 +13,7 @@ from sim.errors import ScenarioRunError, display_path
 from sim.loop.blocks import LoopOutput
 from sim.loop.build import RunSetup
 from sim.loop.trace import Trace
-from sim.outputs.metrics import outage_metrics
+from sim.outputs.metrics import outage_metrics, stop_metrics
 from sim.scenario.lane_map import net_to_lonlat
 
 
@@ -98,9 +98,15 @@ def require_finite_errors(metrics: dict[str, float], source: object) -> None:
                                f"({', '.join(broken[:4])}): an estimate diverged")
 
 
+def drive_metrics(setup: RunSetup, trace: Trace) -> dict[str, float]:
+    """The drive's own metrics over the outage (:data:`sim.outputs.metrics.DRIVE_METRICS`)."""
+    return stop_metrics(trace.speed, trace.outage, setup.profile.step_s)
+
+
 def counters(setup: RunSetup) -> dict[str, int]:
     """CAN frames dropped per signal, rejected by the paper's localizer and injected as faults,
-    and whether it reached the end of the map."""
+    whether it reached the end of the map, and in traffic the vehicles in the net (the ego
+    included; max and rounded mean over the speed commands)."""
     bus, localizer, faults = setup.bus, setup.localizers[0], setup.faults
     out = {f"{m.name}_dropped": d for m, d in zip(bus.models, bus.dropped, strict=True)}
     out["end_of_map"] = int(localizer.end_of_map)
@@ -110,4 +116,8 @@ def counters(setup: RunSetup) -> dict[str, int]:
         out["can_injected_nan"] = faults.nan_frames
         out["can_injected_repeated"] = faults.repeated_frames
         out["can_injected_late"] = faults.late_frames
+    counts = setup.driver.vehicle_counts
+    if setup.scenario.traffic is not None:
+        out["traffic_vehicles_max"] = max(counts, default=0)
+        out["traffic_vehicles_mean"] = round(sum(counts) / len(counts)) if counts else 0
     return out

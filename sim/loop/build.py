@@ -21,6 +21,7 @@ from sim.scenario.map_source import localizer_map
 from sim.scenario.net_build import build_net
 from sim.scenario.sensor_profile import CAN_SIGNALS, SensorProfile
 from sim.scenario.speed_profile import SpeedProfile
+from sim.scenario.traffic_routes import check_flow_routes, traffic_elements
 from sim.sensors.body_sensors import BodySensors
 from sim.sensors.can_bus import CanBus
 from sim.sensors.can_faults import CanFaultInjector
@@ -29,7 +30,7 @@ from sim.sensors.noise_streams import run_seed_sequence
 from sim.world.bicycle_truth import BicycleTruth
 from sim.world.dynamic_truth import PursuitDriver
 from sim.world.path_follower import EXTENSION_M, drive_path, pursued_path
-from sim.world.sumo_driver import SumoDriver
+from sim.world.sumo_driver import SumoDriver, SumoTraffic
 from sim.world.surface_progress import route_road
 from sim.world.vehicle_world import DynamicWorld, KinematicWorld
 
@@ -88,11 +89,27 @@ def route_chain(scenario: Scenario, cache_dir: Path | None
 
 def step_budget(scenario: Scenario, speed_profile: SpeedProfile, step_s: float) -> int:
     """An upper bound on the steps the run may take [-]: twice the profile's travel time plus
-    60 s, so a stuck ego fails instead of hanging."""
+    60 s, and in traffic its ``max_wait_s`` (reds, queues), so a stuck ego fails instead of
+    hanging."""
     p = np.linspace(scenario.depart_pos_m, scenario.run_end_m, 2000)
     v = np.maximum(np.interp(p, speed_profile.position_m, speed_profile.speed_mps), 0.5)
     travel_s = float(np.sum(np.diff(p) / v[1:]))
-    return int((2.0 * travel_s + 60.0) / step_s)
+    wait_s = 0.0 if scenario.traffic is None else scenario.traffic.max_wait_s
+    return int((2.0 * travel_s + 60.0 + wait_s) / step_s)
+
+
+def sumo_traffic(scenario: Scenario, net_file: Path, seed: np.random.SeedSequence
+                 ) -> SumoTraffic | None:
+    """The scenario's traffic for SUMO (its flows' routes checked on the net), seeded from
+    ``seed``; None without ``[traffic]``."""
+    traffic = scenario.traffic
+    if traffic is None:
+        return None
+    check_flow_routes(net_file, traffic)
+    vtypes, flows = traffic_elements(traffic)
+    sumo_seed = int(seed.generate_state(1)[0] & 0x7FFFFFFF)  # SUMO's --seed is an int
+    return SumoTraffic(vtypes, tuple(flows), sumo_seed, traffic.scale, traffic.warmup_s,
+                       traffic.max_wait_s)
 
 
 def build_world(scenario: Scenario, profile: SensorProfile, net_file: Path, chain: LaneChain,
@@ -131,13 +148,16 @@ def build_run(scenario: Scenario, profile: SensorProfile, seed: int, cache_dir: 
     map_lonlat = localizer_map(net_file, chain, profile.map_error, rng_map)
     located = [make_localizer(n, map_lonlat[:, 1], map_lonlat[:, 0], profile.localizer)
                for n in names]
-    driver = SumoDriver(net_file, edges, scenario.lane, scenario.depart_pos_m,
-                        speed_profile.at(scenario.depart_pos_m), dt, vehicle.length_m,
-                        vehicle.max_accel_mps2, vehicle.max_decel_mps2)
     t0 = time.perf_counter()
     world = build_world(scenario, profile, net_file, chain, speed_profile, rng_driver)
     plan_s = time.perf_counter() - t0
     rng_gyro, rng_wheel = (np.random.default_rng(s) for s in seq.spawn(2))  # children 8, 9
+    # child 10, spawned only with traffic (without, the other streams are as they always were)
+    traffic = None if scenario.traffic is None else sumo_traffic(scenario, net_file,
+                                                                 seq.spawn(1)[0])
+    driver = SumoDriver(net_file, edges, scenario.lane, scenario.depart_pos_m,
+                        speed_profile.at(scenario.depart_pos_m), dt, vehicle.length_m,
+                        vehicle.max_accel_mps2, vehicle.max_decel_mps2, traffic)
     sensors = BodySensors(profile.sensor_physics, profile.world.dynamics, vehicle.steering_ratio,
                           dt, rng_gyro, rng_wheel)
     return RunSetup(

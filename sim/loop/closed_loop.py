@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from sim.loop.assemble import assemble, gps_detail_table
+from sim.loop.assemble import assemble, drive_metrics, gps_detail_table
 from sim.loop.blocks import run_loop
 from sim.loop.build import build_run
 from sim.loop.trace import Trace
@@ -38,6 +38,7 @@ class RunResult:
     reference_lon: float
     metrics: dict[str, float]
     counters: dict[str, int] = field(default_factory=dict)
+    drive: dict[str, float] = field(default_factory=dict)  # stopped_s [s], stops [-] (outage)
     steps: int = 0
     loop_s: float = 0.0                # [s] wall time of the loop (SUMO started, not closed)
     sumo_s: float = 0.0                # [s] the part of loop_s spent stepping SUMO (drive calls)
@@ -73,4 +74,5 @@ def run_scenario(scenario: Scenario, profile: SensorProfile, seed: int = 0,
                      metrics, counters, steps=out.steps, loop_s=out.loop_s, sumo_s=out.sumo_s,
                      plan_s=setup.plan_s, speed_commands=setup.driver.speed_commands,
                      frames=out.frames, localizers=setup.names,
-                     gps_detail=gps_detail_table(setup, out))
+                     gps_detail=gps_detail_table(setup, out),
+                     drive=drive_metrics(setup, trace))

@@ -105,3 +105,38 @@ def outage_metrics(t_est: np.ndarray, est: dict[str, tuple[np.ndarray, np.ndarra
                     out[f"{prefix}improvement_{axis}_pct"] = improvement_pct(
                         out[f"dr_rmse_{axis}"], out[f"{name}_rmse_{axis}"])
     return out
+
+
+STOPPED_BELOW_MPS = 0.1   # [m/s] the car stands below this speed
+RESUMED_ABOVE_MPS = 0.5   # [m/s] a stop ends only above this: creeping in a queue is one stop
+
+DRIVE_METRICS: tuple[tuple[str, str, str], ...] = (
+    ("stopped_s", "time stopped in the outage", "s"),
+    ("stops", "stops in the outage", "-"),
+)
+"""The metrics of the drive itself over the outage (not of an estimate): (name, label, unit);
+``stops`` is an integer count. Every run reports them, 0 when the ego never stops."""
+
+
+def stop_metrics(speed: np.ndarray, in_outage: np.ndarray, step_s: float) -> dict[str, float]:
+    """``stopped_s`` [s]: time at ``speed`` < :data:`STOPPED_BELOW_MPS` inside the outage;
+    ``stops`` [-]: stop events overlapping the outage, a stop lasting from the first step below
+    :data:`STOPPED_BELOW_MPS` to the first step above :data:`RESUMED_ABOVE_MPS` (hysteresis).
+    ``speed`` [m/s] and ``in_outage`` per step."""
+    v = np.asarray(speed, float)
+    inside = np.asarray(in_outage, bool)
+    standing = v < STOPPED_BELOW_MPS
+    stopped_s = float(np.count_nonzero(standing & inside)) * step_s
+    stops = 0
+    in_stop = False
+    counted = False
+    for k in np.flatnonzero(standing | (v > RESUMED_ABOVE_MPS)).tolist():  # state changes only
+        if standing[k]:
+            if not in_stop:
+                in_stop, counted = True, False
+            if inside[k] and not counted:
+                stops += 1
+                counted = True
+        else:
+            in_stop = False
+    return {"stopped_s": stopped_s, "stops": stops}

@@ -32,6 +32,7 @@ def summary_row(result: RunResult) -> dict[str, object]:
         "seed": result.seed,
     }
     row.update(result.metrics)
+    row.update(result.drive)
     row["steps"] = result.steps
     row.update(result.counters)
     return row

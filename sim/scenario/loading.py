@@ -9,7 +9,7 @@ at the front bumper, i.e. SUMO's ``depart_pos_m + vehicle.getDistance``.
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -18,6 +18,7 @@ from sim.scenario.netconvert_options import geometry_options
 from sim.scenario.overrides import apply_overrides
 from sim.scenario.speed_profile import SpeedProfile
 from sim.scenario.toml_table import Table, load_toml
+from sim.scenario.traffic import Traffic, read_traffic, scenario_traffic
 
 GEOMETRY_FILE = "geometry.toml"
 
@@ -37,11 +38,13 @@ class Geometry:
     osm_file: Path | None         # ... or an OpenStreetMap extract
     netconvert_options: tuple[str, ...]
     origin: tuple[float, float] | None = None  # [deg] (lat, lon) of x/y = 0 if the net has none
+    tll_file: Path | None = None  # explicit traffic-light programs (<tlLogic>), plain XML
+    traffic: Traffic | None = None  # the geometry's [traffic], for all its maneuvers
 
     @property
     def sources(self) -> tuple[Path, ...]:
         return tuple(p for p in (self.node_file, self.edge_file, self.connection_file,
-                                 self.type_file, self.osm_file) if p is not None)
+                                 self.type_file, self.osm_file, self.tll_file) if p is not None)
 
 
 @dataclass(frozen=True)
@@ -63,6 +66,7 @@ class Scenario:
     maneuver_end_m: float         # [m]
     outage_start_m: float         # [m] GPS lost from here on
     run_end_m: float              # [m] the run stops here
+    traffic: Traffic | None = None  # None: the ego alone, its speed forced (as in the paper)
 
 
 def default_scenarios_root() -> Path:
@@ -84,6 +88,7 @@ def load_geometry(folder: Path) -> Geometry:
         origin = (loc.number("lat", minimum=-85.0, maximum=85.0, unit="deg"),
                   loc.number("lon", minimum=-180.0, maximum=180.0, unit="deg"))
         loc.finish()
+    traffic = read_traffic(table.table("traffic")) if table.has("traffic") else None
     table.finish()
     name = folder.name
 
@@ -103,7 +108,13 @@ def load_geometry(folder: Path) -> Geometry:
         raise ConfigError(folder, ".osm", "give either an .osm extract or .nod.xml/.edg.xml "
                           "plain XML, not both")
     return Geometry(name, folder, description, place, node_file, edge_file,
-                    one(".con.xml", False), one(".typ.xml", False), osm_file, options, origin)
+                    one(".con.xml", False), one(".typ.xml", False), osm_file, options, origin,
+                    one(".tll.xml", False), traffic)
+
+
+TRAFFIC_SCALARS = ("traffic.scale", "traffic.warmup_s", "traffic.max_wait_s")
+"""The ``[traffic]`` fields an override may set even where the maneuver file leaves them to
+its geometry (or to the defaults)."""
 
 
 def load_scenario(path: Path, geometry: Geometry | None = None,
@@ -113,7 +124,8 @@ def load_scenario(path: Path, geometry: Geometry | None = None,
     geometry = geometry or load_geometry(path.parent)
     data = load_toml(path)
     if overrides:
-        data = apply_overrides(data, overrides, path)
+        has_traffic = geometry.traffic is not None or "traffic" in data
+        data = apply_overrides(data, overrides, path, TRAFFIC_SCALARS if has_traffic else ())
     top = Table(data, path)
     paper_id = top.integer("paper_id", None, minimum=1) if top.has("paper_id") else None
     description = top.string("description")
@@ -142,7 +154,12 @@ def load_scenario(path: Path, geometry: Geometry | None = None,
     run = top.table("run")
     run_end = run.number("end_m", above=0.0, unit="m")
     run.finish()
+    traffic = scenario_traffic(geometry.traffic,
+                               top.table("traffic") if top.has("traffic") else None, path)
     top.finish()
+    if traffic is not None and traffic.netconvert_options:  # this scenario's own net
+        geometry = replace(geometry, netconvert_options=(geometry.netconvert_options
+                                                         + traffic.netconvert_options))
 
     if m_end < m_start:
         raise ConfigError(path, "maneuver.end_m", f"must be >= maneuver.start_m ({m_start:g} m)")
@@ -159,7 +176,7 @@ def load_scenario(path: Path, geometry: Geometry | None = None,
         description=description, route_edges=edges, route_from=route_from,
         route_to=route_to, lane=lane, depart_pos_m=depart,
         speed_profile=profile, maneuver_start_m=m_start, maneuver_end_m=m_end,
-        outage_start_m=outage_start, run_end_m=run_end,
+        outage_start_m=outage_start, run_end_m=run_end, traffic=traffic,
     )
 
 

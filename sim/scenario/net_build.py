@@ -39,6 +39,8 @@ def netconvert_command(geometry: Geometry, output: Path) -> list[str]:
         cmd += ["--connection-files", str(geometry.connection_file)]
     if geometry.type_file:
         cmd += ["--type-files", str(geometry.type_file)]
+    if geometry.tll_file:  # explicit <tlLogic> programs (and <connection> link indices)
+        cmd += ["--tllogic-files", str(geometry.tll_file)]
     return cmd + ["--output-file", str(output), *ARCLOC_OPTIONS, *geometry.netconvert_options]
 
 

@@ -12,6 +12,7 @@ import sys
 import tempfile
 from collections.abc import Callable
 from pathlib import Path
+from typing import NamedTuple
 from xml.sax.saxutils import quoteattr
 
 import libsumo
@@ -23,25 +24,73 @@ EGO = "ego"
 # Speed mode 6 = respect max acceleration and deceleration only: SUMO's own junction, turn-speed
 # and right-of-way braking would override the scenario's speed profile (sumo-notes).
 SPEED_MODE_PROFILE = 6
+# Speed mode 31 = every safety check on: in traffic the profile is the ego's desired speed
+# (setMaxSpeed) and SUMO brakes for leaders, right of way and red lights.
+SPEED_MODE_TRAFFIC = 31
 LANE_CHANGE_MODE_NONE = 0  # no lane change at all: the lane chain is fixed
 
 _running_here = False  # libsumo holds one simulation per process
 
 
+class SumoTraffic(NamedTuple):
+    """The other vehicles of a run, for SUMO: route-file elements and how SUMO runs them."""
+
+    vtypes_xml: str                       # <vType> elements
+    flows: tuple[tuple[float, str], ...]  # (begin [s], <flow> element)
+    seed: int                             # SUMO's --seed, from the run's seed sequence
+    scale: float                          # [-] SUMO's --scale of the demand
+    warmup_s: float                       # [s] the ego departs at this simulation time
+    max_insert_s: float                   # [s] it must be inserted within this after that
+
+
 def route_file_xml(edges: tuple[str, ...], lane: int, depart_pos_m: float, depart_speed_mps: float,
-                   length_m: float, max_accel_mps2: float, max_decel_mps2: float) -> str:
-    """A SUMO route file with one deterministic ego (sigma=0, speedDev=0). speedFactor 3 lets
-    the scenario's profile (via setSpeed) exceed lane speed limits, e.g. in a speed sweep."""
+                   length_m: float, max_accel_mps2: float, max_decel_mps2: float,
+                   traffic: SumoTraffic | None = None) -> str:
+    """A SUMO route file with one deterministic ego (sigma=0, speedDev=0) and ``traffic``'s
+    types and flows, every element in departure order. speedFactor 3 lets the scenario's
+    profile (via setSpeed / setMaxSpeed) exceed lane speed limits, e.g. in a speed sweep."""
+    depart = "0" if traffic is None else repr(traffic.warmup_s)
+    ego = (f'  <vehicle id="{EGO}" type="ego_type" route="ego_route" depart="{depart}"'
+           f' departLane="{lane}" departPos="{depart_pos_m}" departSpeed="{depart_speed_mps}"/>\n')
+    timed = [(0.0 if traffic is None else traffic.warmup_s, ego)]
+    if traffic is not None:  # stable: flows before the ego at the same time
+        timed = sorted([*traffic.flows, *timed], key=lambda te: te[0])
     return (
         "<routes>\n"
         f'  <vType id="ego_type" vClass="passenger" length="{length_m}" accel="{max_accel_mps2}"'
         f' decel="{max_decel_mps2}" emergencyDecel="9" sigma="0" speedDev="0" speedFactor="3"'
         ' maxSpeed="70" minGap="2.5"/>\n'
-        f'  <route id="ego_route" edges={quoteattr(" ".join(edges))}/>\n'
-        f'  <vehicle id="{EGO}" type="ego_type" route="ego_route" depart="0"'
-        f' departLane="{lane}" departPos="{depart_pos_m}" departSpeed="{depart_speed_mps}"/>\n'
-        "</routes>\n"
+        + ("" if traffic is None else traffic.vtypes_xml)
+        + f'  <route id="ego_route" edges={quoteattr(" ".join(edges))}/>\n'
+        + "".join(element for _, element in timed)
+        + "</routes>\n"
     )
+
+
+def sumo_command(net_file: Path, route_file: Path, step_s: float,
+                 traffic: SumoTraffic | None) -> list[str]:
+    """SUMO's command line; seeded by the run (and scaled) only with traffic."""
+    import sumolib
+
+    seed = ["--seed", "0"] if traffic is None else [
+        "--seed", str(traffic.seed), "--scale", repr(traffic.scale)]
+    return [sumolib.checkBinary("sumo"), "-n", str(net_file), "-r", str(route_file),
+            "--step-length", repr(step_s), "--no-step-log", "true", "--no-warnings", "true",
+            *seed]
+
+
+def insert_ego(step_s: float, traffic: SumoTraffic | None) -> bool:
+    """Step until the ego is inserted (the insertion step does not move it): one step alone,
+    up to ``warmup_s + max_insert_s`` in traffic. Returns whether it is in the net."""
+    libsumo.simulationStep()
+    if traffic is None:
+        return EGO in libsumo.vehicle.getIDList()
+    has = libsumo.vehicle.getIDList
+    for _ in range(int((traffic.warmup_s + traffic.max_insert_s) / step_s) + 1):
+        if EGO in has():
+            return True
+        libsumo.simulationStep()
+    return EGO in has()
 
 
 class SumoDriver:
@@ -49,8 +98,10 @@ class SumoDriver:
 
     def __init__(self, net_file: Path, edges: tuple[str, ...], lane: int, depart_pos_m: float,
                  depart_speed_mps: float, step_s: float, length_m: float,
-                 max_accel_mps2: float, max_decel_mps2: float) -> None:
+                 max_accel_mps2: float, max_decel_mps2: float,
+                 traffic: SumoTraffic | None = None) -> None:
         self.net_file = Path(net_file)
+        self.traffic = traffic
         self.depart_pos_m = depart_pos_m
         self.step_s = step_s
         self._tmp = tempfile.TemporaryDirectory(prefix="arcloc-")
@@ -58,10 +109,13 @@ class SumoDriver:
         self.route_file = Path(self._tmp.name) / "ego.rou.xml"
         self.error_log = Path(self._tmp.name) / "sumo-errors.log"
         self.route_file.write_text(route_file_xml(edges, lane, depart_pos_m, depart_speed_mps,
-                                                  length_m, max_accel_mps2, max_decel_mps2))
+                                                  length_m, max_accel_mps2, max_decel_mps2,
+                                                  traffic))
+        self._initial_speed = depart_speed_mps
         self._last_speed_command = -1.0
         self._running = False
         self.speed_commands: list[tuple[int, float]] = []  # (after step k, speed [m/s]) sent
+        self.vehicle_counts: list[int] = []  # in traffic: vehicles in the net at each command
 
     def __enter__(self) -> SumoDriver:
         if not self._running:
@@ -73,16 +127,12 @@ class SumoDriver:
 
     def start(self) -> None:
         """Start SUMO and step once: the ego is inserted (the insertion step does not move it)."""
-        import sumolib
-
         global _running_here
         if _running_here:
             raise ScenarioRunError("a SUMO simulation is already running in this process "
                                    "(libsumo allows one; run scenarios in separate processes)")
         cmd = [
-            sumolib.checkBinary("sumo"), "-n", str(self.net_file), "-r", str(self.route_file),
-            "--step-length", repr(self.step_s), "--no-step-log", "true", "--no-warnings", "true",
-            "--seed", "0",
+            *sumo_command(self.net_file, self.route_file, self.step_s, self.traffic),
             "--time-to-teleport", "-1",        # never teleport the ego: a stuck run fails clearly
             "--collision.action", "none",
             "--error-log", str(self.error_log),  # SUMO's own reason, quoted in our errors
@@ -91,21 +141,33 @@ class SumoDriver:
         try:
             libsumo.start(cmd)
             self._running = _running_here = True
-            libsumo.simulationStep()
+            inserted = insert_ego(self.step_s, self.traffic)
         except (libsumo.TraCIException, libsumo.FatalTraCIError) as exc:
             reason = self._close_and_read_error() or str(exc)
             raise ScenarioRunError(f"SUMO refused the ego: {reason}") from None
-        if EGO not in libsumo.vehicle.getIDList():
-            reason = self._close_and_read_error() or "departLane/departPos invalid for the route?"
-            raise ScenarioRunError(f"SUMO did not insert the ego on its first step: {reason}")
+        if not inserted:
+            reason = self._close_and_read_error() or (
+                "departLane/departPos invalid for the route?" if self.traffic is None else
+                f"its departure stayed blocked by traffic for {self.traffic.max_insert_s:g} s")
+            when = "on its first step" if self.traffic is None else "at traffic.warmup_s"
+            raise ScenarioRunError(f"SUMO did not insert the ego {when}: {reason}")
         libsumo.vehicle.setLaneChangeMode(EGO, LANE_CHANGE_MODE_NONE)
-        libsumo.vehicle.setSpeedMode(EGO, SPEED_MODE_PROFILE)
+        if self.traffic is None:
+            libsumo.vehicle.setSpeedMode(EGO, SPEED_MODE_PROFILE)
+        else:
+            libsumo.vehicle.setSpeedMode(EGO, SPEED_MODE_TRAFFIC)
+            self.set_target_speed(self._initial_speed)  # its desired speed from the start
+            self.speed_commands.append((-1, self._initial_speed))
 
     def set_target_speed(self, speed_mps: float) -> bool:
-        """Command the ego's speed [m/s]; SUMO reaches it within the vType's accel limits.
+        """Command the ego's speed [m/s]; SUMO reaches it within the vType's accel limits (in
+        traffic: its desired speed, which SUMO's safety checks may lower down to a stop).
         Returns whether the command was sent (not if it repeats the last one)."""
         if abs(speed_mps - self._last_speed_command) > 1e-3:
-            libsumo.vehicle.setSpeed(EGO, speed_mps)
+            if self.traffic is None:
+                libsumo.vehicle.setSpeed(EGO, speed_mps)
+            else:
+                libsumo.vehicle.setMaxSpeed(EGO, speed_mps)
             self._last_speed_command = speed_mps
             return True
         return False
@@ -139,6 +201,8 @@ class SumoDriver:
                         return speeds, [depart + d for d in distances], True
                 k += run
                 if (k - 1) % command_every == 0:
+                    if self.traffic is not None:
+                        self.vehicle_counts.append(libsumo.vehicle.getIDCount())
                     command = target_speed(depart + distances[-1])
                     if self.set_target_speed(command):
                         self.speed_commands.append((k - 1, command))
@@ -197,27 +261,31 @@ class SumoDriver:
 
 
 def bare_stepping_us(net_file: Path, route_xml: str, step_s: float, steps: int,
-                     speed_commands: list[tuple[int, float]]) -> float:
+                     speed_commands: list[tuple[int, float]],
+                     traffic: SumoTraffic | None = None) -> float:
     """Benchmark: µs per step of plain libsumo stepping with the same two getters as the loop,
     driving the same drive: the loop's ``speed_commands`` (after step k, speed [m/s]) replayed
-    at the same steps."""
+    at the same steps; with ``traffic``, the same route file, seed and scale, timed from the
+    ego's insertion on (the warm-up is not part of the loop either)."""
     import time
-
-    import sumolib
 
     with tempfile.TemporaryDirectory(prefix="arcloc-bench-") as tmp:
         route_file = Path(tmp) / "ego.rou.xml"
         route_file.write_text(route_xml)
-        libsumo.start([sumolib.checkBinary("sumo"), "-n", str(net_file), "-r", str(route_file),
-                       "--step-length", repr(step_s), "--no-step-log", "true",
-                       "--no-warnings", "true", "--time-to-teleport", "-1"])
+        libsumo.start([*sumo_command(net_file, route_file, step_s, traffic),
+                       "--time-to-teleport", "-1", "--collision.action", "none"])
         try:
-            libsumo.simulationStep()
+            if not insert_ego(step_s, traffic):
+                raise ScenarioRunError("bench: SUMO did not insert the ego")
             libsumo.vehicle.setLaneChangeMode(EGO, LANE_CHANGE_MODE_NONE)
-            libsumo.vehicle.setSpeedMode(EGO, SPEED_MODE_PROFILE)
-            step, speed, dist, set_speed = (libsumo.simulationStep, libsumo.vehicle.getSpeed,
-                                            libsumo.vehicle.getDistance,
-                                            libsumo.vehicle.setSpeed)
+            set_speed = libsumo.vehicle.setSpeed
+            if traffic is None:
+                libsumo.vehicle.setSpeedMode(EGO, SPEED_MODE_PROFILE)
+            else:
+                libsumo.vehicle.setSpeedMode(EGO, SPEED_MODE_TRAFFIC)
+                set_speed = libsumo.vehicle.setMaxSpeed
+            step, speed, dist = (libsumo.simulationStep, libsumo.vehicle.getSpeed,
+                                 libsumo.vehicle.getDistance)
             # runs of steps between commands: the timed loop does nothing else
             plan, k = [], 0
             for k_cmd, v in speed_commands:
