@@ -57,7 +57,7 @@ def _run_all(args: argparse.Namespace, profile, overrides: dict, scenarios: list
     from localizer import LocalizationError
     from sim.loop.closed_loop import run_scenario
     from sim.outputs.plots import BackgroundPlotter
-    from sim.outputs.report import table_ii, table_localizers
+    from sim.outputs.report import table_ii, table_localizers, table_traffic
     from sim.outputs.results import write_run
     from sim.scenario.net_build import NetBuildError
 
@@ -89,6 +89,8 @@ def _run_all(args: argparse.Namespace, profile, overrides: dict, scenarios: list
     if results:
         summary = write_run(folder, results, manifest, traces=not args.no_traces)
         print(table_ii(summary) if len(localizers) <= 1 else table_localizers(summary, localizers))
+        if "traffic_vehicles_max" in summary:
+            print(table_traffic(summary))
     if plotter is not None:
         plotter.wait()
     if results:

@@ -71,6 +71,22 @@ def table_localizers(summary: pd.DataFrame, localizers: Sequence[str]) -> str:
     return "\n".join(lines)
 
 
+def table_traffic(summary: pd.DataFrame) -> str:
+    """The drive in traffic, per scenario: time stopped and stops inside the outage, and the
+    vehicles in the net (max, mean); scenarios without traffic show 0 stops and no vehicles."""
+    head = (f"{'scenario':<28}|{'stopped s':>10} {'stops':>6} |{'vehicles max':>13} "
+            f"{'mean':>6}")
+    lines = ["The drive over the GPS outage (stopped: v < 0.1 m/s)", head, "-" * len(head)]
+    for row in summary.itertuples(index=False):
+        get = row._asdict().get
+        vmax, vmean = get("traffic_vehicles_max"), get("traffic_vehicles_mean")
+        lines.append(f"{row.scenario:<28}|{_f(get('stopped_s'), 10, 2)} "
+                     f"{int(get('stops') or 0):>6d} |"
+                     f"{'-' if _nan(vmax) or vmax is None else int(vmax):>13} "
+                     f"{'-' if _nan(vmean) or vmean is None else int(vmean):>6}")
+    return "\n".join(lines)
+
+
 def _nan(v: object) -> bool:
     return isinstance(v, float) and math.isnan(v)
 

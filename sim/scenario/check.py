@@ -98,6 +98,7 @@ def check_scenario(path: Path, profile: SensorProfile) -> CheckReport:
     """Run every check on one maneuver file."""
     from sim.scenario.lane_map import build_lane_chain, net_projection, route_edges
     from sim.scenario.net_build import build_net
+    from sim.scenario.traffic_routes import check_flow_routes
 
     report = CheckReport(f"{path.parent.name}/{path.stem}")
     try:
@@ -114,6 +115,7 @@ def check_scenario(path: Path, profile: SensorProfile) -> CheckReport:
     except ConfigError as exc:
         report.problems.append(str(exc))
         return report
+    geometry = scenario.geometry  # with the scenario's own [traffic] netconvert options
     try:
         net_file = build_net(geometry)
     except ArclocError as exc:
@@ -130,6 +132,11 @@ def check_scenario(path: Path, profile: SensorProfile) -> CheckReport:
         edges = route_edges(net_file, scenario.route_edges, scenario.route_from,
                             scenario.route_to, path)
         chain = build_lane_chain(net_file, edges, scenario.lane, path, geometry.origin)
+        if scenario.traffic is not None:
+            check_flow_routes(net_file, scenario.traffic)
+            t = scenario.traffic
+            report.facts.append(f"traffic: {len(t.flows)} flows, {len(t.vtypes)} vehicle types, "
+                                f"scale {t.scale:g}, warm-up {t.warmup_s:g} s")
     except ConfigError as exc:
         report.problems.append(str(exc))
         return report

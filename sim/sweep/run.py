@@ -143,7 +143,8 @@ def run_sweep(request: SweepRequest) -> SweepOutcome:
     if request.traces:
         folder.traces.mkdir(exist_ok=True)
     write_manifest(folder, _manifest(request, inputs, grid, name, specs))
-    for geometry in {s.geometry.folder: s.geometry for s in inputs.scenarios}.values():
+    for geometry in {(s.geometry.folder, s.geometry.netconvert_options): s.geometry
+                     for s in inputs.scenarios}.values():
         build_net(geometry)  # once, here, rather than raced by the workers (cached)
 
     todo = [s for s in specs if request.rerun or not folder.finished(s, request.traces)]
