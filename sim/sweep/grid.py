@@ -33,7 +33,7 @@ from pathlib import Path
 from typing import Any
 
 from sim.errors import ConfigError, display_path
-from sim.scenario.loading import Scenario, load_scenario
+from sim.scenario.loading import TRAFFIC_SCALARS, Scenario, load_scenario
 from sim.scenario.overrides import close_matches, dotted_leaves, lookup
 from sim.scenario.sensor_profile import load_profile, optional_defaults
 from sim.scenario.toml_table import load_toml
@@ -45,6 +45,8 @@ ALIASES: dict[str, str] = {
     "map_noise_std_m": "map.vertex_noise_std_m",
     "batch_size": "localizer.batch_size",
     "outage_start_m": "scenario.outage.start_m",
+    "traffic_scale": "scenario.traffic.scale",
+    "traffic.scale": "scenario.traffic.scale",  # a maneuver's, or its geometry's [traffic]
 }
 Value = int | float
 
@@ -151,14 +153,23 @@ def _is_number(value: Any) -> bool:
     return isinstance(value, int | float) and not isinstance(value, bool)
 
 
+def scenario_defaults(scenario: Scenario) -> dict[str, Any]:
+    """The maneuver fields an override may set though the file leaves them out: the
+    ``[traffic]`` scalars of a scenario in traffic (its geometry's, or the defaults)."""
+    t = scenario.traffic
+    if t is None:
+        return {}
+    return dict(zip(TRAFFIC_SCALARS, (t.scale, t.warmup_s, t.max_wait_s), strict=True))
+
+
 def namespace(inputs: SweepInputs, numeric_only: bool) -> list[str]:
     """Every field name a user may write: aliases, profile paths, ``scenario.`` paths."""
     names = list(ALIASES)
     profile = {**optional_defaults(), **dict(dotted_leaves(inputs.profile_data))}
     names += [k for k, v in profile.items() if _is_number(v) or not numeric_only]
     seen: set[str] = set()
-    for data in inputs.scenario_data:
-        for k, v in dotted_leaves(data):
+    for scenario, data in zip(inputs.scenarios, inputs.scenario_data, strict=True):
+        for k, v in [*dotted_leaves(data), *scenario_defaults(scenario).items()]:
             if (_is_number(v) or not numeric_only) and k not in seen:
                 seen.add(k)
                 names.append(SCENARIO_PREFIX + k)
@@ -171,20 +182,21 @@ def resolve_field(name: str, inputs: SweepInputs, option: str, numeric: bool = T
     ``--vary``, hold a number."""
     name = name.strip()
     target = ALIASES.get(name, name)
-    defaults: dict[str, Any] = {}
     if target.startswith(SCENARIO_PREFIX):
         key = target[len(SCENARIO_PREFIX):]
-        files = [(s.path, d) for s, d in zip(inputs.scenarios, inputs.scenario_data,
-                                             strict=True)]
+        files = [(s.path, d, scenario_defaults(s)) for s, d in zip(
+            inputs.scenarios, inputs.scenario_data, strict=True)]
     else:
         key = target
-        files = [(inputs.profile_path, inputs.profile_data)]
-        defaults = optional_defaults()
+        files = [(inputs.profile_path, inputs.profile_data, optional_defaults())]
     existing = None
-    for path, data in files:
+    for path, data, defaults in files:
         found, value = lookup(data, key)
         if not found and key in defaults:
             found, value = True, defaults[key]
+        if not found and key in TRAFFIC_SCALARS:
+            raise ConfigError(option, name, f"{display_path(path)} has no [traffic] (nor its "
+                              "geometry.toml): there is no traffic to scale")
         if not found or isinstance(value, dict):
             close = close_matches(name, namespace(inputs, numeric))
             hint = f"; did you mean {' or '.join(close)}?" if close else ""
