@@ -100,27 +100,22 @@ def run_bench(scenario_name: str, profile_name: str, scenarios_dir: Path | None,
     """``assignments``: ``KEY=VALUE`` profile overrides, as ``arcloc run --set`` takes them."""
     from sim.loop.closed_loop import BLOCK_STEPS, run_scenario
     from sim.scenario import loading as scenario_mod
-    from sim.scenario.lane_map import route_edges
     from sim.scenario.net_build import build_net
     from sim.scenario.overrides import parse_assignment
     from sim.scenario.sensor_profile import load_profile
-    from sim.world.sumo_driver import bare_stepping_us, route_file_xml
+    from sim.world.sumo_driver import bare_stepping_us
 
     overrides = dict(parse_assignment(a) for a in assignments)
     profile = load_profile(profile_name, overrides or None, root=scenarios_dir)
     (sc,) = scenario_mod.resolve([scenario_name], scenarios_dir)
     net = build_net(sc.geometry)
-    edges = route_edges(net, sc.route_edges, sc.route_from, sc.route_to, sc.path)
     best = run_scenario(sc, profile)  # warm-up: imports, caches
-    veh = profile.vehicle
-    route = route_file_xml(edges, sc.lane, sc.depart_pos_m,
-                           sc.speed_profile.at(sc.depart_pos_m), veh.length_m,
-                           veh.max_accel_mps2, veh.max_decel_mps2)
+    route = best.route_xml  # bare stepping drives the run's own route file (ego + traffic)
     # bare and full alternate, best of each: a shared machine's speed drifts over seconds
     bare_us = full_us = short_us = float("inf")
     for _ in range(ROUNDS):
         bare_us = min(bare_us, bare_stepping_us(net, route, profile.step_s, best.steps,
-                                                best.speed_commands))
+                                                best.speed_commands, best.sumo_traffic))
         run = run_scenario(sc, profile)
         if run.loop_s / run.steps * 1e6 < full_us:
             best, full_us = run, run.loop_s / run.steps * 1e6
@@ -153,6 +148,12 @@ def run_bench(scenario_name: str, profile_name: str, scenarios_dir: Path | None,
           f"world), {best.steps} steps of {profile.step_s} s")
     print(f"  bare libsumo stepping (step + 2 getters):  {bare_us:8.2f} us/step"
           f"   (the same drive: its {len(best.speed_commands)} speed commands replayed)")
+    if best.sumo_traffic is not None:
+        t = best.sumo_traffic
+        print(f"  traffic: {len(t.flows)} flows, scale {t.scale:g}, SUMO seed {t.seed}, "
+              f"{t.warmup_s:g} s warm-up (not timed); vehicles in the net, the ego included: "
+              f"max {best.counters['traffic_vehicles_max']}, mean "
+              f"{best.counters['traffic_vehicles_mean']} (the same in both, same seed)")
     print(f"  full closed loop:                         {full_us:8.2f} us/step")
     paper_us = loc_us["arc_length"]
     for name, us in loc_us.items():

@@ -19,6 +19,7 @@ from sim.loop.trace import Trace
 from sim.scenario.lane_map import LaneChain
 from sim.scenario.loading import Scenario
 from sim.scenario.sensor_profile import SensorProfile
+from sim.world.sumo_driver import SumoTraffic
 
 BLOCK_STEPS = 500  # steps the truth, sensors and localizers process per numpy call (5 s)
 
@@ -44,6 +45,8 @@ class RunResult:
     sumo_s: float = 0.0                # [s] the part of loop_s spent stepping SUMO (drive calls)
     plan_s: float = 0.0                # [s] wall time of driving the driver's path (before it)
     speed_commands: list[tuple[int, float]] = field(default_factory=list)  # (after step, m/s)
+    route_xml: str = ""                # the SUMO route file the run drove (ego + traffic)
+    sumo_traffic: SumoTraffic | None = None  # its traffic's seed, scale, warm-up (None: alone)
     frames: list[tuple[float, str, float]] | None = None  # CAN frames fed, if recorded
     localizers: tuple[str, ...] = ("arc_length",)  # the localizers run, the paper's first
     gps_detail: dict[str, np.ndarray] = field(default_factory=dict)
@@ -73,6 +76,7 @@ def run_scenario(scenario: Scenario, profile: SensorProfile, seed: int = 0,
                      np.asarray(paper.map_xy, float), paper.reference_lat, paper.reference_lon,
                      metrics, counters, steps=out.steps, loop_s=out.loop_s, sumo_s=out.sumo_s,
                      plan_s=setup.plan_s, speed_commands=setup.driver.speed_commands,
+                     route_xml=setup.driver.route_xml, sumo_traffic=setup.driver.traffic,
                      frames=out.frames, localizers=setup.names,
                      gps_detail=gps_detail_table(setup, out),
                      drive=drive_metrics(setup, trace))

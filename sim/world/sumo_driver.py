@@ -108,9 +108,9 @@ class SumoDriver:
         self._saved_stderr: int | None = None  # fd 2 while SUMO runs muted (_mute_stderr)
         self.route_file = Path(self._tmp.name) / "ego.rou.xml"
         self.error_log = Path(self._tmp.name) / "sumo-errors.log"
-        self.route_file.write_text(route_file_xml(edges, lane, depart_pos_m, depart_speed_mps,
-                                                  length_m, max_accel_mps2, max_decel_mps2,
-                                                  traffic))
+        self.route_xml = route_file_xml(edges, lane, depart_pos_m, depart_speed_mps, length_m,
+                                        max_accel_mps2, max_decel_mps2, traffic)
+        self.route_file.write_text(self.route_xml)
         self._initial_speed = depart_speed_mps
         self._last_speed_command = -1.0
         self._running = False
