@@ -2,7 +2,7 @@
 maneuvers) or of a maneuver file (which overrides the geometry's scalars and adds to, or
 replaces by id, its vehicle types and flows).
 
-- ``scale`` [-]: SUMO's ``--scale`` (every flow's demand times it; 0 = no other vehicle);
+- ``scale`` [-]: every flow's demand times it (0 = no other vehicle; the ego is not scaled);
 - ``warmup_s`` [s]: the flows run this long before the ego departs, so it meets a filled net;
 - ``max_wait_s`` [s]: the time the ego may spend waiting (reds, queues, yielding) beyond twice
   its free travel time before the run fails as stuck;
@@ -278,6 +278,16 @@ def check_types(traffic: Traffic) -> None:
                               + (f"; known: {', '.join(sorted(known))}" if known else ""))
 
 
+def check_scaled_rates(traffic: Traffic) -> None:
+    """Random arrivals are one draw a second: a flow's scaled demand stays <= 3600 veh/h."""
+    for flow in traffic.flows:
+        if flow.arrivals == "random" and flow.vehicles_per_hour * traffic.scale > 3600.0:
+            raise ConfigError(traffic.source, "traffic.scale",
+                              f"{traffic.scale:g} x {flow.field}.vehicles_per_hour "
+                              f"({flow.vehicles_per_hour:g}) is more than 3600 veh/h, the most "
+                              "random arrivals (one draw a second) give")
+
+
 def scenario_traffic(geometry_traffic: Traffic | None, maneuver: Table | None,
                      path: Path) -> Traffic | None:
     """The traffic of one maneuver: the geometry's, with the maneuver's ``[traffic]`` on top."""
@@ -288,5 +298,6 @@ def scenario_traffic(geometry_traffic: Traffic | None, maneuver: Table | None,
         traffic = own if geometry_traffic is None else geometry_traffic.merged(own)
     if traffic is not None:
         check_types(traffic)
+        check_scaled_rates(traffic)
         traffic = replace(traffic, source=traffic.source or str(path))
     return traffic

@@ -17,11 +17,12 @@ def vtype_xml(vtype: VehicleType) -> str:
     return f'  <vType id="{vtype.id}" vClass="{vtype.vclass}"{attrs}/>\n'
 
 
-def flow_xml(flow: Flow) -> str:
-    """One ``<flow>`` element: ``vehsPerHour`` (uniform) or ``probability`` per second
-    (random arrivals, drawn by SUMO's seeded generator)."""
-    rate = (f'vehsPerHour="{flow.vehicles_per_hour!r}"' if flow.arrivals == "uniform"
-            else f'probability="{flow.vehicles_per_hour / 3600.0!r}"')
+def flow_xml(flow: Flow, scale: float = 1.0) -> str:
+    """One ``<flow>`` element, its demand times ``scale``: ``vehsPerHour`` (uniform) or
+    ``probability`` per second (random arrivals, drawn by SUMO's seeded generator)."""
+    vph = flow.vehicles_per_hour * scale
+    rate = (f'vehsPerHour="{vph!r}"' if flow.arrivals == "uniform"
+            else f'probability="{vph / 3600.0!r}"')
     head = (f'  <flow id="{flow.id}"' + (f' type="{flow.type}"' if flow.type else "")
             + f' begin="{flow.begin_s!r}" end="{flow.end_s!r}" {rate}'
             f' departLane="{flow.depart_lane}" departSpeed="{flow.depart_speed}"')
@@ -31,9 +32,13 @@ def flow_xml(flow: Flow) -> str:
 
 
 def traffic_elements(traffic: Traffic) -> tuple[str, list[tuple[float, str]]]:
-    """(the vType elements, [(begin [s], flow element)]) of ``traffic``, in declaration order."""
+    """(the vType elements, [(begin [s], flow element)]) of ``traffic``, in declaration order,
+    the demand scaled by ``traffic.scale`` here rather than by SUMO's ``--scale``, which would
+    scale the ego away too; a flow scaled to 0 is left out."""
     types = "".join(vtype_xml(v) for v in traffic.vtypes)
-    return types, [(f.begin_s, flow_xml(f)) for f in traffic.flows]
+    if traffic.scale == 0.0:
+        return types, []
+    return types, [(f.begin_s, flow_xml(f, traffic.scale)) for f in traffic.flows]
 
 
 def check_flow_routes(net_file: Path, traffic: Traffic) -> None:

@@ -38,7 +38,7 @@ class SumoTraffic(NamedTuple):
     vtypes_xml: str                       # <vType> elements
     flows: tuple[tuple[float, str], ...]  # (begin [s], <flow> element)
     seed: int                             # SUMO's --seed, from the run's seed sequence
-    scale: float                          # [-] SUMO's --scale of the demand
+    scale: float                          # [-] the demand's scale (applied in ``flows``)
     warmup_s: float                       # [s] the ego departs at this simulation time
     max_insert_s: float                   # [s] it must be inserted within this after that
 
@@ -69,11 +69,10 @@ def route_file_xml(edges: tuple[str, ...], lane: int, depart_pos_m: float, depar
 
 def sumo_command(net_file: Path, route_file: Path, step_s: float,
                  traffic: SumoTraffic | None) -> list[str]:
-    """SUMO's command line; seeded by the run (and scaled) only with traffic."""
+    """SUMO's command line; seeded by the run only with traffic."""
     import sumolib
 
-    seed = ["--seed", "0"] if traffic is None else [
-        "--seed", str(traffic.seed), "--scale", repr(traffic.scale)]
+    seed = ["--seed", "0" if traffic is None else str(traffic.seed)]
     return [sumolib.checkBinary("sumo"), "-n", str(net_file), "-r", str(route_file),
             "--step-length", repr(step_s), "--no-step-log", "true", "--no-warnings", "true",
             *seed]

@@ -240,3 +240,24 @@ def test_profile_path_outside_the_tree_keeps_its_name(tmp_path, inputs):
     a = run_specs(grid_of(inputs, "speed_scale=1"), inputs, make_bundle(inputs), None)
     b = run_specs(grid_of(other, "speed_scale=1"), other, make_bundle(other), None)
     assert a[0].run_id == b[0].run_id
+
+
+def test_traffic_scale_is_sweepable_where_the_scenario_has_traffic():
+    traffic = SweepInputs.load(profile_path("paper"),
+                               resolve(["four_way/signal_left", "roundabout/yield"]))
+    (axis,) = grid_of(traffic, "traffic.scale=0,0.5,2").axes
+    assert axis.field.target == "scenario.traffic.scale" and not axis.field.integer
+    assert axis.values == (0.0, 0.5, 2.0)
+    grid = grid_of(traffic, "traffic_scale=0,1")
+    _, scenario = grid.overrides(next(grid.points()))
+    assert scenario == {"traffic.scale": 0.0}
+    for s in traffic.scenarios:  # the override reaches the loaded scenario
+        from sim.scenario.loading import load_scenario
+
+        assert load_scenario(s.path, s.geometry, {"traffic.scale": 0.5}).traffic.scale == 0.5
+    assert "traffic.scale: must be >= 0" in error_of(traffic, "traffic.scale=-1,1")
+    assert "has no [traffic]" in error_of(inputs_without_traffic(), "traffic.scale=0,1")
+
+
+def inputs_without_traffic() -> SweepInputs:
+    return SweepInputs.load(profile_path("paper"), resolve(SCENARIOS))
