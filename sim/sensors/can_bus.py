@@ -24,6 +24,10 @@ def whole_steps(duration_s: float, step_s: float, what: str) -> int:
     return int(round(n))
 
 
+ZERO_AT_REST = frozenset({"vehicle_speed"})
+"""Signals that read exactly 0 while their true value is 0 (no bias, no noise)."""
+
+
 class CanBus:
     """The car's CAN signals on one bus: samples each true value on its cycle, delivers the
     frames after their latency, in arrival order (by step, then by signal in ``models`` order).
@@ -47,6 +51,10 @@ class CanBus:
         self._all_quantized = bool((lsb > 0.0).all())
         self._lsb = np.where(lsb > 0.0, lsb, 1.0)
         self._exact = lsb <= 0.0  # signals sent unquantized
+        # A wheel-speed signal of a standing car is 0, not noise around 0: no tooth edge, no
+        # measurement to be noisy (the sensor's own low-speed cut-off makes its true value 0)
+        self._zero_at_rest = np.array([m.name in ZERO_AT_REST for m in self.models])
+        self._any_zero_at_rest = bool(self._zero_at_rest.any())
         self._streams = [_SampleDraws(m, rng) for m, rng in zip(self.models, rngs, strict=True)]
         self._max_delay = max(self.delay_steps)
         self._carry = np.full((self._max_delay, len(self.models)), np.nan)  # still on their way
@@ -64,6 +72,10 @@ class CanBus:
             noise[first::period, j] = stream.take((n - first + period - 1) // period)
         value = self._gain * true_values
         value += noise
+        if self._any_zero_at_rest:
+            at_rest = (true_values == 0.0) & self._zero_at_rest
+            if at_rest.any():  # dropped samples (NaN) stay dropped
+                np.copyto(value, 0.0, where=at_rest & ~np.isnan(value))
         if self._quantized:
             code = np.rint(value / self._lsb)
             code *= self._lsb

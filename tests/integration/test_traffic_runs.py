@@ -136,3 +136,16 @@ def test_a_geometry_traffic_table_and_a_tll_file_build_a_signalized_net(tmp_path
     # all red for the first 50 s: the lone ego waits at the stop line inside the outage
     assert r.counters["traffic_vehicles_max"] == 1
     assert r.drive["stops"] == 1 and r.drive["stopped_s"] > 15.0
+
+
+def test_the_wheel_speed_on_the_bus_is_zero_while_the_car_stands() -> None:
+    r = cached_run(SIGNAL, record_frames=True)
+    still = np.flatnonzero(r.trace.speed == 0.0)
+    frames = [(t, v) for t, signal, v in r.frames if signal == "vehicle_speed_kph"]
+    step = np.rint(np.array([t for t, _ in frames]) / r.profile.step_s).astype(int)
+    value = np.array([v for _, v in frames])
+    # sampled while standing (the latency of one cycle back in time, too)
+    standing = np.isin(step, still) & np.isin(step - 5, still)
+    assert standing.sum() > 100
+    assert np.all(value[standing] == 0.0)
+    assert np.all(value[~standing][:100] > 0.0)  # moving at the start: noise, not a zero
