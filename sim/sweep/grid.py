@@ -46,7 +46,8 @@ ALIASES: dict[str, str] = {
     "batch_size": "localizer.batch_size",
     "outage_start_m": "scenario.outage.start_m",
     "traffic_scale": "scenario.traffic.scale",
-    "traffic.scale": "scenario.traffic.scale",  # a maneuver's, or its geometry's [traffic]
+    # a maneuver's [traffic] scalars, or its geometry's: no scenario. prefix needed
+    **{key: SCENARIO_PREFIX + key for key in TRAFFIC_SCALARS},
 }
 Value = int | float
 
@@ -194,7 +195,7 @@ def resolve_field(name: str, inputs: SweepInputs, option: str, numeric: bool = T
         found, value = lookup(data, key)
         if not found and key in defaults:
             found, value = True, defaults[key]
-        if not found and key in TRAFFIC_SCALARS:
+        if not found and key in TRAFFIC_SCALARS and target.startswith(SCENARIO_PREFIX):
             raise ConfigError(option, name, f"{display_path(path)} has no [traffic] (nor its "
                               "geometry.toml): there is no traffic to scale")
         if not found or isinstance(value, dict):
