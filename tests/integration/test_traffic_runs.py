@@ -96,7 +96,7 @@ def _one_line_exit_2(proc: subprocess.CompletedProcess, *words: str) -> None:
      ("yield.toml", "traffic.flow[0].edges[2]", "ring_X")),
     ('"W_in", "ring_S", "ring_E"', '"W_in", "ring_E", "ring_S"',
      ("yield.toml", "traffic.flow[0].edges[1]", "does not follow")),
-    ("warmup_s = 40.0", "warmup_s = 40.0\nscale = -1", ("yield.toml", "traffic.scale")),
+    ("warmup_s = 30.0", "warmup_s = 30.0\nscale = -1", ("yield.toml", "traffic.scale")),
 ])
 def test_bad_traffic_is_one_line_exit_2_and_writes_nothing(tmp_path: Path, old: str, new: str,
                                                            words: tuple[str, ...]) -> None:
