@@ -59,7 +59,8 @@ def test_a_geometry_name_runs_all_its_maneuvers(tmp_path: Path) -> None:
     proc = arcloc_in(root, "run", "-s", "four_way", "--no-plots", "--results-dir",
                      str(tmp_path / "r"))
     assert proc.returncode == 0, proc.stderr
-    assert "3 scenarios" in proc.stdout
+    maneuvers = [p for p in (root / "four_way").glob("*.toml") if p.name != "geometry.toml"]
+    assert len(maneuvers) >= 3 and f"{len(maneuvers)} scenarios" in proc.stdout
 
 
 def test_bad_or_unreachable_schedulers_leave_nothing_behind(tmp_path: Path) -> None:
