@@ -60,7 +60,7 @@ def _run_all(args: argparse.Namespace, profile, overrides: dict, scenarios: list
     from sim.loop.closed_loop import run_scenario
     from sim.outputs.manifest import run_manifest
     from sim.outputs.plots import BackgroundPlotter
-    from sim.outputs.report import table_ii, table_localizers
+    from sim.outputs.report import table_ii, table_localizers, table_traffic
     from sim.outputs.results import write_run
     from sim.scenario.net_build import NetBuildError
 
@@ -90,6 +90,8 @@ def _run_all(args: argparse.Namespace, profile, overrides: dict, scenarios: list
         summary = write_run(folder, results, manifest, traces=not args.no_traces,
                             run_name=run_folder.name)
         print(table_ii(summary) if len(localizers) <= 1 else table_localizers(summary, localizers))
+        if "traffic_vehicles_max" in summary:
+            print(table_traffic(summary))
     if plotter is not None:
         plotter.wait()
     if results:
