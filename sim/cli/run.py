@@ -89,6 +89,8 @@ def _run_all(args: argparse.Namespace, profile, overrides: dict, scenarios: list
                                 failures)
         summary = write_run(folder, results, manifest, traces=not args.no_traces,
                             run_name=run_folder.name)
+        changed = "".join(f" --set {a}" for a in args.set)
+        print(f"profile {profile.name}, seed {args.seed}{changed}")
         print(table_ii(summary) if len(localizers) <= 1 else table_localizers(summary, localizers))
         if "traffic_vehicles_max" in summary:
             print(table_traffic(summary))
