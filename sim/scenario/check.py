@@ -18,12 +18,12 @@ from xml.etree import ElementTree as ET
 import numpy as np
 
 from sim.errors import ArclocError, ConfigError, display_path
+from sim.scenario.curvature import curvature_along
 from sim.scenario.loading import Scenario, load_geometry, load_scenario
 from sim.scenario.sensor_profile import SensorProfile
 
 MIN_RUN_AFTER_MANEUVER_M = 100.0   # [m] the paper's runs go on after the maneuver
 MAX_LATERAL_ACCEL_MPS2 = 4.0       # [m/s^2] a comfortable limit for a passenger car
-CURVATURE_WINDOW_M = 5.0           # [m] curvature measured over this length (polyline kinks)
 
 
 @dataclass
@@ -49,19 +49,6 @@ def xml_problems(paths: tuple[Path, ...]) -> list[str]:
         except OSError as exc:
             out.append(f"{display_path(path)}: cannot be read: {exc.strerror}")
     return out
-
-
-def curvature_along(xy: np.ndarray, spacing_m: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
-    """Arc length [m] and curvature [1/m] of a polyline, resampled and smoothed."""
-    seg = np.hypot(*np.diff(xy, axis=0).T)
-    s = np.concatenate([[0.0], np.cumsum(seg)])
-    grid = np.arange(0.0, s[-1], spacing_m)
-    x, y = np.interp(grid, s, xy[:, 0]), np.interp(grid, s, xy[:, 1])
-    heading = np.unwrap(np.arctan2(np.gradient(y), np.gradient(x)))
-    half = max(1, int(round(CURVATURE_WINDOW_M / spacing_m / 2)))
-    kappa = np.zeros_like(grid)
-    kappa[half:-half] = (heading[2 * half:] - heading[:-2 * half]) / (2 * half * spacing_m)
-    return grid, kappa
 
 
 def speed_profile_problems(scenario: Scenario, profile: SensorProfile, s_grid: np.ndarray,

@@ -14,9 +14,11 @@ from pathlib import Path
 from typing import Any
 
 from sim.errors import ConfigError
+from sim.scenario.built_route import BuiltRoute, RouteSpec, read_route_spec
 from sim.scenario.netconvert_options import geometry_options
 from sim.scenario.overrides import apply_overrides
-from sim.scenario.speed_profile import SpeedProfile
+from sim.scenario.position_reference import PositionResolver, read_position
+from sim.scenario.speed_profile import MAX_ROUTE_M, SpeedProfile
 from sim.scenario.toml_table import Table, load_toml
 
 GEOMETRY_FILE = "geometry.toml"
@@ -119,30 +121,35 @@ def load_scenario(path: Path, geometry: Geometry | None = None,
     description = top.string("description")
 
     route = top.table("route")
-    if route.has("edges") == (route.has("from") or route.has("to")):
-        raise route.error("edges", "give either edges = [...] or from = ... and to = ... "
-                          "(shortest path)")
-    if route.has("edges"):
-        edges, route_from, route_to = tuple(route.string_list("edges", min_length=1)), "", ""
-    else:
-        edges, route_from, route_to = (), route.string("from"), route.string("to")
-    lane = route.integer("lane", 0, minimum=0)
-    depart = route.number("depart_pos_m", 0.0, minimum=0.0, unit="m")
+    spec = read_route_spec(route)
+    resolve = PositionResolver(lambda: _built_route(geometry, spec, path), path)
+    depart_by_reference = isinstance(route.take(["depart_pos_m"]).get("depart_pos_m"), str)
+    depart = read_position(route, "depart_pos_m", resolve, 0.0, minimum=0.0,
+                           maximum=MAX_ROUTE_M, unit="m")
     route.finish()
+    if depart_by_reference:
+        first = resolve.route.lanes[0]
+        if depart > first.end_m:
+            raise route.error("depart_pos_m", f"{depart:g} m is beyond the first lane "
+                              f"{first.lane_id} ({first.end_m:g} m): the car departs on it")
 
-    profile = SpeedProfile.from_table(top.table("speed_profile"))
+    profile = SpeedProfile.from_table(top.table("speed_profile"), resolve)
 
     maneuver = top.table("maneuver")
-    m_start = maneuver.number("start_m", minimum=0.0, unit="m")
-    m_end = maneuver.number("end_m", minimum=0.0, unit="m")
+    m_start = read_position(maneuver, "start_m", resolve, minimum=0.0, maximum=MAX_ROUTE_M,
+                            unit="m")
+    m_end = read_position(maneuver, "end_m", resolve, minimum=0.0, maximum=MAX_ROUTE_M,
+                          unit="m")
     maneuver.finish()
     outage = top.table("outage")
-    outage_start = outage.number("start_m", minimum=0.0, unit="m")
+    outage_start = read_position(outage, "start_m", resolve, minimum=0.0, maximum=MAX_ROUTE_M,
+                                 unit="m")
     outage.finish()
     run = top.table("run")
-    run_end = run.number("end_m", above=0.0, unit="m")
+    run_end = read_position(run, "end_m", resolve, above=0.0, maximum=MAX_ROUTE_M, unit="m")
     run.finish()
     top.finish()
+    edges, route_from, route_to, lane = spec.edges, spec.route_from, spec.route_to, spec.lane
 
     if m_end < m_start:
         raise ConfigError(path, "maneuver.end_m", f"must be >= maneuver.start_m ({m_start:g} m)")
@@ -163,6 +170,30 @@ def load_scenario(path: Path, geometry: Geometry | None = None,
     )
 
 
+def _built_route(geometry: Geometry, spec: RouteSpec, path: Path) -> BuiltRoute:
+    """The maneuver's route on the geometry's built net (cached), for positions by reference."""
+    from sim.scenario.built_route import build_route
+    from sim.scenario.net_build import build_net
+
+    return build_route(build_net(geometry), spec, path, geometry.origin)
+
+
+def load_maneuver_route(path: Path, geometry: Geometry | None = None
+                        ) -> tuple[BuiltRoute, float]:
+    """Only the route part of a maneuver file (``[route]``), on the built net, and the departure
+    position [m]: what ``arcloc route`` needs while the other fields are placeholders."""
+    path = Path(path)
+    geometry = geometry or load_geometry(path.parent)
+    top = Table(load_toml(path), path)
+    route = top.table("route")
+    spec = read_route_spec(route)
+    resolve = PositionResolver(lambda: _built_route(geometry, spec, path), path)
+    depart = read_position(route, "depart_pos_m", resolve, 0.0, minimum=0.0,
+                           maximum=MAX_ROUTE_M, unit="m")
+    route.finish()
+    return resolve.route, depart
+
+
 def discover(root: Path | None = None) -> dict[str, Path]:
     """All maneuver files under ``root``: ``{"<geometry>/<maneuver>": path}``, sorted by name."""
     root = root or default_scenarios_root()
@@ -179,8 +210,6 @@ def resolve(names: list[str] | None, root: Path | None = None) -> list[Scenario]
     ``None`` or ``["paper"]`` for the paper's six in Table order (a broken file that is not one
     of them is skipped with a note on stderr, so it cannot block the reproduction), ``["all"]``
     for every scenario found. An unknown name is a :class:`ConfigError` listing close matches."""
-    import difflib
-
     root = root or default_scenarios_root()
     available = discover(root)
     if not available:
@@ -199,14 +228,23 @@ def resolve(names: list[str] | None, root: Path | None = None) -> list[Scenario]
         return [load(p) for p in available.values()]
     scenarios = []
     for name in names:
-        members = [k for k in available if k.split("/")[0] == name] if "/" not in name else []
-        if name not in available and not members:
-            close = difflib.get_close_matches(name, list(available), n=3, cutoff=0.5)
-            hint = f"; did you mean {', '.join(close)}?" if close else (
-                f"; known: {', '.join(available)}")
-            raise ConfigError(root, "scenario", f"unknown scenario {name!r}{hint}")
-        scenarios += [load(available[k]) for k in (members or [name])]
+        scenarios += [load(available[k]) for k in named(name, available, root)]
     return scenarios
+
+
+def named(name: str, available: dict[str, Path], root: Path) -> list[str]:
+    """The scenario names ``name`` stands for: itself (``<geometry>/<maneuver>``) or a
+    geometry's maneuvers; an unknown name is a :class:`ConfigError` listing close matches."""
+    import difflib
+
+    members = [k for k in available if k.split("/")[0] == name.rstrip("/")] \
+        if "/" not in name.rstrip("/") else []
+    if name not in available and not members:
+        close = difflib.get_close_matches(name, list(available), n=3, cutoff=0.5)
+        hint = f"; did you mean {', '.join(close)}?" if close else (
+            f"; known: {', '.join(available)}")
+        raise ConfigError(root, "scenario", f"unknown scenario {name!r}{hint}")
+    return members or [name]
 
 
 def _paper_scenarios(available: dict[str, Path], load, root: Path) -> list[Scenario]:

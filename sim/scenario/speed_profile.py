@@ -5,9 +5,14 @@ from __future__ import annotations
 from bisect import bisect_right
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from sim.errors import ConfigError
+from sim.scenario.position_reference import read_position_list
 from sim.scenario.toml_table import Table
+
+if TYPE_CHECKING:
+    from sim.scenario.position_reference import Resolve
 
 MPH_TO_MPS = 0.44704
 MAX_ROAD_SPEED_MPS = 70.0  # [m/s] ~250 km/h: no passenger car on a public road goes faster
@@ -25,9 +30,11 @@ class SpeedProfile:
     source: str = ""
 
     @classmethod
-    def from_table(cls, table: Table) -> SpeedProfile:
-        positions = table.number_list("position_m", min_length=1, minimum=0.0,
-                                      maximum=MAX_ROUTE_M, unit="m")
+    def from_table(cls, table: Table, resolve: Resolve | None = None) -> SpeedProfile:
+        """Read ``[speed_profile]``; ``resolve`` turns position references into route metres
+        (:mod:`sim.scenario.position_reference`)."""
+        positions = read_position_list(table, "position_m", resolve, min_length=1, minimum=0.0,
+                                       maximum=MAX_ROUTE_M, unit="m")
         if table.has("speed_mph") == table.has("speed_mps"):
             raise table.error("speed_mph", "give exactly one of speed_mph or speed_mps")
         if table.has("speed_mph"):

@@ -1,0 +1,179 @@
+"""Route positions by reference: a maneuver field may name a point of the built net instead of a
+hand-measured number, so editing the net moves the positions with it.
+
+Grammar (whitespace between the words; the offset's sign needs a space before it, because ids
+may hold ``-``)::
+
+    junction <node id> [start|end] [+|- <metres>]   where the route enters / leaves the junction
+    lane <lane id> [start|end] [+|- <metres>]       a lane of the route's lane chain
+    edge <edge id> [start|end] [+|- <metres>]       the chain's lane on that edge of the route
+    route start|end [+|- <metres>]                  the first lane's start, the last lane's end
+
+``start`` is the default anchor. A junction starts at the end of the lane arriving at it and
+ends at the start of the lane leaving it (the junction lanes lie between). Resolved to route
+metres [m] on the built net (:class:`~sim.scenario.built_route.BuiltRoute`).
+"""
+
+from __future__ import annotations
+
+import difflib
+import re
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from sim.errors import ConfigError
+from sim.scenario.built_route import BuiltRoute
+from sim.scenario.toml_table import Table, check_number
+
+_REFERENCE = re.compile(
+    r"^\s*(?P<kind>junction|lane|edge)\s+(?P<id>\S+)(?:\s+(?P<anchor>start|end))?"
+    r"(?:\s+(?P<sign>[+-])\s*(?P<offset>\d+(?:\.\d*)?(?:[eE][-+]?\d+)?))?\s*$"
+    r"|^\s*(?P<route>route)\s+(?P<route_anchor>start|end)"
+    r"(?:\s+(?P<route_sign>[+-])\s*(?P<route_offset>\d+(?:\.\d*)?(?:[eE][-+]?\d+)?))?\s*$")
+GRAMMAR = ('"junction <id> [start|end] [+|- <m>]", "lane <id> [start|end] [+|- <m>]", '
+           '"edge <id> [start|end] [+|- <m>]" or "route start|end [+|- <m>]"')
+
+
+@dataclass(frozen=True)
+class Reference:
+    """A parsed position reference."""
+
+    kind: str        # junction | lane | edge | route
+    target: str      # the id ("" for route)
+    anchor: str      # start | end
+    offset_m: float  # [m] added to the anchor
+
+
+def parse_reference(text: str) -> Reference:
+    """Parse ``text``; a :class:`ValueError` says what the grammar is."""
+    m = _REFERENCE.match(text)
+    if not m:
+        raise ValueError(f"{text!r} is not a number nor a position reference ({GRAMMAR})")
+    if m.group("route"):
+        sign, offset = m.group("route_sign"), m.group("route_offset")
+        kind, target, anchor = "route", "", m.group("route_anchor")
+    else:
+        sign, offset = m.group("sign"), m.group("offset")
+        kind, target, anchor = m.group("kind"), m.group("id"), m.group("anchor") or "start"
+    value = float(offset) if offset else 0.0
+    return Reference(kind, target, anchor, -value if sign == "-" else value)
+
+
+def resolve_reference(ref: Reference, route: BuiltRoute) -> float:
+    """The route position [m] of ``ref`` on ``route``; a :class:`ValueError` names what is
+    unknown and the nearest candidates."""
+    from sim.scenario.lane_map import read_net
+
+    if ref.kind == "route":
+        base = 0.0 if ref.anchor == "start" else route.length_m
+        return base + ref.offset_m
+    net = read_net(route.net_file)
+    if ref.kind == "junction":
+        passed = [j for j in route.junctions if j.node_id == ref.target]
+        if not passed:
+            on_route = [j.node_id for j in route.junctions]
+            if not net.hasNode(ref.target):
+                raise ValueError(f"no junction {ref.target!r} in the net"
+                                 + _nearest(ref.target, on_route + [n.getID() for n in
+                                                                    net.getNodes()]))
+            raise ValueError(f"junction {ref.target!r} is not passed by the route; it passes "
+                             f"{', '.join(on_route) or 'no junction'}")
+        if len(passed) > 1:
+            raise ValueError(f"the route passes junction {ref.target!r} {len(passed)} times; "
+                             "name a lane instead")
+        junction = passed[0]
+        return (junction.start_m if ref.anchor == "start" else junction.end_m) + ref.offset_m
+    if ref.kind == "lane":
+        lanes = [ln for ln in route.lanes if ln.lane_id == ref.target]
+        what, ids = "lane", [ln.lane_id for ln in route.lanes]
+        exists = _has_lane(net, ref.target)
+    else:
+        lanes = [ln for ln in route.lanes if not ln.junction
+                 and ln.lane_id.rsplit("_", 1)[0] == ref.target]
+        what, ids = "edge", list(route.edges)
+        exists = net.hasEdge(ref.target)
+    if not lanes:
+        if exists:
+            raise ValueError(f"{what} {ref.target!r} is not on the route; its {what}s: "
+                             f"{', '.join(ids)}")
+        raise ValueError(f"no {what} {ref.target!r} in the net" + _nearest(ref.target, ids))
+    lane = lanes[0]
+    return (lane.start_m if ref.anchor == "start" else lane.end_m) + ref.offset_m
+
+
+def _has_lane(net: Any, lane_id: str) -> bool:
+    try:
+        net.getLane(lane_id)
+    except (KeyError, IndexError, ValueError):
+        return False
+    return True
+
+
+def _nearest(name: str, candidates: list[str]) -> str:
+    close = difflib.get_close_matches(name, list(dict.fromkeys(candidates)), n=3, cutoff=0.4)
+    return f"; nearest: {', '.join(close)}" if close else (
+        f"; the route's: {', '.join(candidates[:8])}" if candidates else "")
+
+
+Resolve = Callable[[str, str], float]
+"""``resolve(text, field)`` -> route position [m], or a ConfigError naming the field."""
+
+
+class PositionResolver:
+    """Resolves references of one maneuver file; builds the net only when a first reference
+    needs it (a file of numbers never does)."""
+
+    def __init__(self, build: Callable[[], BuiltRoute], source: str | Path) -> None:
+        self._build = build
+        self._route: BuiltRoute | None = None
+        self.source = source
+
+    @property
+    def route(self) -> BuiltRoute:
+        if self._route is None:
+            self._route = self._build()
+        return self._route
+
+    def __call__(self, text: str, field: str) -> float:
+        try:
+            ref = parse_reference(text)
+        except ValueError as exc:
+            raise ConfigError(self.source, field, str(exc)) from None
+        try:
+            return resolve_reference(ref, self.route)
+        except ValueError as exc:
+            raise ConfigError(self.source, field, f"{text!r}: {exc}") from None
+
+
+def read_position(table: Table, key: str, resolve: Resolve | None, default: Any = ...,
+                  **bounds: Any) -> float:
+    """A route position [m]: a number (validated as :meth:`Table.number` does) or a reference
+    resolved by ``resolve``, then held to the same bounds."""
+    raw = table.take([key]).get(key)
+    if isinstance(raw, str) and resolve is not None:
+        value = resolve(raw, table.field(key))
+        return check_number(value, table.error, key, **bounds)
+    if default is ...:
+        return table.number(key, **bounds)
+    return table.number(key, default, **bounds)
+
+
+def read_position_list(table: Table, key: str, resolve: Resolve | None,
+                       **bounds: Any) -> list[float]:
+    """A list of route positions [m], numbers or references (see :func:`read_position`)."""
+    raw = table.take([key]).get(key)
+    if resolve is None or not isinstance(raw, list) or not any(isinstance(v, str) for v in raw):
+        return table.number_list(key, **bounds)
+    if len(raw) < bounds.get("min_length", 0):
+        return table.number_list(key, **bounds)  # its error
+    out = []
+    for i, value in enumerate(raw):
+        field = f"{key}[{i}]"
+        if isinstance(value, str):
+            value = resolve(value, table.field(field))
+        out.append(check_number(value, lambda _k, m, f=field: table.error(f, m), key,
+                                minimum=bounds.get("minimum"), maximum=bounds.get("maximum"),
+                                unit=bounds.get("unit", "")))
+    return out
