@@ -12,10 +12,11 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from sim.child_processes import terminate_like_interrupt
-from sim.cli import bench, regress, route, run, scenarios, sweep, validate
+from sim.cli import bench, regress, route, run, scenarios, shape, sweep, validate
 from sim.errors import EXIT_INTERNAL_ERROR, EXIT_USER_ERROR, ArclocError
 
-COMMAND_MODULES = (run, scenarios, route, regress, bench, sweep, validate)  # in the order of --help
+# in the order of --help
+COMMAND_MODULES = (run, scenarios, route, shape, regress, bench, sweep, validate)
 
 
 def build_parser() -> argparse.ArgumentParser:

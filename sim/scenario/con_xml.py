@@ -1,0 +1,50 @@
+"""Writing one connection's ``shape`` into a geometry's ``.con.xml`` (SUMO plain XML): the
+connection element is found (or added) by from/to edge and lane, its shape replaced, comments
+kept, and the file replaced atomically."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from xml.etree import ElementTree as ET
+
+import numpy as np
+
+from sim.atomic_files import write_atomic
+from sim.errors import ConfigError
+
+EMPTY = '<?xml version="1.0" encoding="UTF-8"?>\n<connections>\n</connections>\n'
+
+
+def shape_attribute(points: np.ndarray) -> str:
+    """SUMO's ``x,y x,y ...`` at 1 mm."""
+    return " ".join(f"{x:.3f},{y:.3f}" for x, y in points)
+
+
+def set_connection_shape(con_file: Path, from_edge: str, from_lane: int, to_edge: str,
+                         to_lane: int, points: np.ndarray) -> bool:
+    """Set the shape of connection ``from_edge_from_lane -> to_edge_to_lane`` in ``con_file``
+    (created if missing); True if the file changed."""
+    text = con_file.read_text() if con_file.exists() else EMPTY
+    parser = ET.XMLParser(target=ET.TreeBuilder(insert_comments=True))
+    try:
+        root = ET.fromstring(text, parser=parser)
+    except ET.ParseError as exc:
+        raise ConfigError(con_file, "", f"not well-formed XML ({exc})") from None
+    if root.tag != "connections":
+        raise ConfigError(con_file, "", f"root element <{root.tag}>, expected <connections>")
+    wanted = {"from": from_edge, "to": to_edge, "fromLane": str(from_lane),
+              "toLane": str(to_lane)}
+    found = [c for c in root.iter("connection")
+             if all(c.get(k) == v for k, v in wanted.items())]
+    if len(found) > 1:
+        raise ConfigError(con_file, "connection", f"{len(found)} connections {from_edge}_"
+                          f"{from_lane} -> {to_edge}_{to_lane}; keep one")
+    element = found[0] if found else ET.SubElement(root, "connection", wanted)
+    element.set("shape", shape_attribute(points))
+    ET.indent(root, space="    ")
+    new = '<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, encoding="unicode") \
+        + "\n"
+    if new == text:
+        return False
+    write_atomic(con_file, lambda p: p.write_text(new))
+    return True

@@ -1,0 +1,125 @@
+"""``arcloc shape``: give the connection between two lane ends an explicit junction-lane shape,
+an arc tangent to both lane ends (:mod:`sim.scenario.junction_arc`), computed from the built net
+and written into the geometry's ``.con.xml``. An explicit shape can move netconvert's lane ends,
+so the shape is recomputed on the rebuilt net until it no longer changes (idempotent: a second
+run changes nothing)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from sim.atomic_files import write_atomic
+from sim.errors import ArclocError, ConfigError
+from sim.scenario.con_xml import set_connection_shape
+from sim.scenario.junction_arc import TangentArc, tangent_arc
+
+MAX_PASSES = 4
+
+
+@dataclass(frozen=True)
+class ShapeResult:
+    con_file: Path
+    arc: TangentArc
+    passes: int                 # rebuilds until the shape stopped changing
+    changed: bool               # the file was written
+    entry_error_deg: float      # [deg] built junction lane's first heading vs the lane end's
+    exit_error_deg: float       # [deg] its last heading vs the next lane's start
+    junction_lanes: tuple[str, ...]
+
+
+def lane_end(net, lane_id: str, at_end: bool, field: str, source: Path):
+    """(point, heading [rad]) of a normal lane's end (or start)."""
+    try:
+        lane = net.getLane(lane_id)
+    except (KeyError, IndexError, ValueError):
+        lane = None
+    if lane is None or lane_id.startswith(":"):
+        import difflib
+
+        ids = [ln.getID() for e in net.getEdges() for ln in e.getLanes()]
+        close = difflib.get_close_matches(lane_id, ids, n=3, cutoff=0.4)
+        raise ConfigError(source, field, f"no lane {lane_id!r} (a normal lane: <edge>_<index>)"
+                          + (f"; nearest: {', '.join(close)}" if close else ""))
+    shape = np.asarray(lane.getShape(), float)[:, :2]
+    a, b = (shape[-2], shape[-1]) if at_end else (shape[0], shape[1])
+    return lane, (shape[-1] if at_end else shape[0]), math.atan2(b[1] - a[1], b[0] - a[0])
+
+
+def shape_connection(folder: Path, from_lane: str, to_lane: str,
+                     spacing_m: float = 0.5) -> ShapeResult:
+    """Write the tangent arc from ``from_lane``'s end to ``to_lane``'s start into the geometry's
+    ``.con.xml`` and verify it on the rebuilt net."""
+    from sim.scenario.lane_map import read_net
+    from sim.scenario.loading import load_geometry
+    from sim.scenario.net_build import build_net
+
+    geometry = load_geometry(folder)
+    if geometry.osm_file is not None:
+        raise ConfigError(geometry.osm_file, "", "an OpenStreetMap geometry has no .con.xml: "
+                          "shape junction lanes in a plain-XML geometry")
+    con_file = geometry.connection_file or folder / f"{geometry.name}.con.xml"
+    original = con_file.read_text() if con_file.exists() else None
+    changed, passes, arc = False, 0, None
+    try:
+        for attempt in range(1, MAX_PASSES + 1):
+            passes = attempt
+            net = read_net(build_net(load_geometry(folder)))
+            f_lane, p0, h0 = lane_end(net, from_lane, True, "--from", folder)
+            t_lane, p1, h1 = lane_end(net, to_lane, False, "--to", folder)
+            if f_lane.getEdge().getToNode() is not t_lane.getEdge().getFromNode():
+                raise ConfigError(folder, "--to", f"lane {from_lane} ends at junction "
+                                  f"{f_lane.getEdge().getToNode().getID()}, lane {to_lane} "
+                                  f"starts at {t_lane.getEdge().getFromNode().getID()}")
+            try:
+                arc = tangent_arc(tuple(p0), h0, tuple(p1), h1, spacing_m)
+            except ValueError as exc:
+                raise ConfigError(folder, "--to", f"{from_lane} -> {to_lane}: {exc}") from None
+            if not set_connection_shape(con_file, f_lane.getEdge().getID(), f_lane.getIndex(),
+                                        t_lane.getEdge().getID(), t_lane.getIndex(), arc.points):
+                break
+            changed = True
+        else:
+            raise ArclocError(f"{con_file}: the lane ends still moved after {MAX_PASSES} "
+                              "rebuilds; the shape was not settled")
+        entry, exit_, lanes = _verify(net, f_lane, t_lane, h0, h1, con_file)
+    except BaseException:
+        if changed:
+            _restore(con_file, original)
+        raise
+    return ShapeResult(con_file, arc, passes, changed, entry, exit_, lanes)
+
+
+def _verify(net, f_lane, t_lane, h0: float, h1: float, con_file: Path):
+    conns = [c for c in f_lane.getOutgoing() if c.getToLane() is t_lane]
+    if not conns:
+        raise ConfigError(con_file, "connection", f"netconvert made no connection "
+                          f"{f_lane.getID()} -> {t_lane.getID()}")
+    lanes, points = [], []
+    via = conns[0].getViaLaneID()
+    while via:
+        lane = net.getLane(via)
+        lanes.append(via)
+        points += [tuple(p[:2]) for p in lane.getShape()]
+        nxt = lane.getOutgoing()
+        via = nxt[0].getViaLaneID() if nxt else ""
+    if len(points) < 2:
+        return 0.0, 0.0, tuple(lanes)
+    xy = np.asarray(points)
+    first = math.atan2(*(xy[1] - xy[0])[::-1])
+    last = math.atan2(*(xy[-1] - xy[-2])[::-1])
+
+    def diff(a: float, b: float) -> float:
+        return abs(math.degrees(math.atan2(math.sin(a - b), math.cos(a - b))))
+
+    return diff(first, h0), diff(last, h1), tuple(lanes)
+
+
+def _restore(con_file: Path, original: str | None) -> None:
+    if original is None:
+        con_file.unlink(missing_ok=True)
+    else:
+        write_atomic(con_file, lambda p: p.write_text(original))
