@@ -17,6 +17,8 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     check.add_argument("names", nargs="*", metavar="SCENARIO",
                        help="<geometry>/<maneuver> or <geometry> (default: every scenario)")
     check.add_argument("--profile", default="paper", help="vehicle limits from this profile")
+    check.add_argument("-v", "--verbose", action="store_true",
+                       help="also show each route (as `arcloc route`)")
     check.set_defaults(handler=cmd_check)
 
     new = sub.add_parser("new", help="scaffold a new geometry folder from an existing one")
@@ -47,6 +49,7 @@ def cmd_scenarios(args: argparse.Namespace) -> int:
 def cmd_check(args: argparse.Namespace) -> int:
     from sim.scenario import loading as scenario_mod
     from sim.scenario.check import check_scenario
+    from sim.scenario.route_report import format_report
     from sim.scenario.sensor_profile import load_profile
 
     root = args.scenarios_dir or scenario_mod.default_scenarios_root()
@@ -62,13 +65,17 @@ def cmd_check(args: argparse.Namespace) -> int:
             scenario_mod.resolve([name], root)  # raises the unknown-name error with matches
     failed = 0
     for path in paths:
-        report = check_scenario(path, profile)
+        report = check_scenario(path, profile, args.verbose)
         if report.ok:
             print(f"ok    {report.name}: " + "; ".join(report.facts))
         else:
             failed += 1
             for problem in report.problems:
                 print(f"FAIL  {report.name}: {problem}", file=sys.stderr)
+        for warning in report.warnings:
+            print(f"warn  {report.name}: {warning}", file=sys.stderr)
+        if report.route is not None:
+            print(format_report(report.name, report.route))
     print(f"check: {len(paths) - failed} ok, {failed} failed")
     return EXIT_USER_ERROR if failed else 0
 

@@ -2,10 +2,13 @@
 naming the file and the field; all checks that can run do run, so one pass shows every problem.
 
 Checks: the sources parse (XML); netconvert builds the net (its own error shown); the net has a
-projection; the route's edges exist and connect; its lane chain needs no lane change; the
-outage starts before the maneuver and the run ends on the route, at least 100 m after the
-maneuver; the speed profile is feasible for the vehicle (acceleration, braking, lateral
-acceleration on the lane's curvature).
+projection, a transverse Mercator centred near the net; the route's edges exist and connect; its
+lane chain needs no lane change; the outage starts before the maneuver and the run ends on the
+route, at least 100 m after the maneuver; the speed profile is feasible for the vehicle
+(acceleration, braking, lateral acceleration on the lane's curvature). Warnings (with their
+remedy) for junction lanes tighter than their speed allows and heading kinks at speed. The net
+and the route are built before the rest of the maneuver file is read, so a maneuver with
+placeholder fields still shows its route.
 """
 
 from __future__ import annotations
@@ -31,6 +34,8 @@ class CheckReport:
     name: str
     problems: list[str] = field(default_factory=list)
     facts: list[str] = field(default_factory=list)
+    warnings: list[str] = field(default_factory=list)  # reported, not failing
+    route: dict | None = None                          # the route report (check -v)
 
     @property
     def ok(self) -> bool:
@@ -81,10 +86,13 @@ def speed_profile_problems(scenario: Scenario, profile: SensorProfile, s_grid: n
     return out, fact
 
 
-def check_scenario(path: Path, profile: SensorProfile) -> CheckReport:
-    """Run every check on one maneuver file."""
-    from sim.scenario.lane_map import build_lane_chain, net_projection, route_edges
+def check_scenario(path: Path, profile: SensorProfile, verbose: bool = False) -> CheckReport:
+    """Run every check on one maneuver file (``verbose``: keep the route report)."""
+    from sim.scenario.lane_map import net_projection, read_net
+    from sim.scenario.loading import load_maneuver_route
     from sim.scenario.net_build import build_net
+    from sim.scenario.projection_check import projection_problem
+    from sim.scenario.route_report import route_report
 
     report = CheckReport(f"{path.parent.name}/{path.stem}")
     try:
@@ -97,33 +105,53 @@ def check_scenario(path: Path, profile: SensorProfile) -> CheckReport:
         return report
     report.facts.append(f"sources parse ({len(geometry.sources)} files)")
     try:
-        scenario = load_scenario(path, geometry)
-    except ConfigError as exc:
-        report.problems.append(str(exc))
-        return report
-    try:
         net_file = build_net(geometry)
     except ArclocError as exc:
         report.problems.append(str(exc))
         return report
     report.facts.append("netconvert ok")
+    where = geometry.node_file or geometry.osm_file
     try:
-        net_projection(net_file, geometry.origin, geometry.node_file or geometry.osm_file)
+        proj = net_projection(net_file, geometry.origin, where)
     except ConfigError as exc:
         report.problems.append(str(exc))
         return report
-    report.facts.append("projection ok")
+    net = read_net(net_file)
+    from sim.scenario.lane_map import net_to_lonlat
+
+    problem = projection_problem(proj, tuple(net.getBoundary()), net_to_lonlat(proj))
+    if problem:
+        source = geometry.folder / "geometry.toml" if geometry.osm_file else where
+        report.problems.append(f"{display_path(source)}: location: {problem}")
+        return report
+    report.facts.append("projection ok (transverse Mercator centred on the net)")
     try:
-        edges = route_edges(net_file, scenario.route_edges, scenario.route_from,
-                            scenario.route_to, path)
-        chain = build_lane_chain(net_file, edges, scenario.lane, path, geometry.origin)
+        built, depart = load_maneuver_route(path, geometry)
     except ConfigError as exc:
         report.problems.append(str(exc))
         return report
-    length = chain.length_m
-    report.facts.append(f"route {len(edges)} edges, {len(chain.lane_ids)} lanes without a lane "
-                        f"change, {length:.1f} m")
-    src = display_path(path)
+    report.facts.append(f"route {' -> '.join(built.edges)}: {len(built.edges)} edges, "
+                        f"{len(built.lanes)} lanes without a lane change, "
+                        f"{built.length_m:.1f} m")
+    if verbose:
+        report.route = route_report(built, depart)
+    try:
+        scenario = load_scenario(path, geometry)
+    except ArclocError as exc:
+        report.problems.append(str(exc))
+        return report
+    _placement(report, scenario, built.length_m)
+    s_grid, kappa = curvature_along(built.chain.xy)
+    problems, fact = speed_profile_problems(scenario, profile, s_grid, kappa)
+    report.problems += problems
+    if not problems:
+        report.facts.append(fact)
+    _geometry_warnings(report, scenario, profile, built, s_grid, kappa)
+    return report
+
+
+def _placement(report: CheckReport, scenario: Scenario, length: float) -> None:
+    src = display_path(scenario.path)
     if scenario.outage_start_m >= scenario.maneuver_start_m:
         report.problems.append(f"{src}: outage.start_m: {scenario.outage_start_m:g} m must come "
                                f"before maneuver.start_m ({scenario.maneuver_start_m:g} m)")
@@ -138,9 +166,16 @@ def check_scenario(path: Path, profile: SensorProfile) -> CheckReport:
         report.facts.append(f"outage at {scenario.outage_start_m:g} m before the maneuver "
                             f"({scenario.maneuver_start_m:g}-{scenario.maneuver_end_m:g} m), "
                             f"run ends at {scenario.run_end_m:g} m")
-    s_grid, kappa = curvature_along(chain.xy)
-    problems, fact = speed_profile_problems(scenario, profile, s_grid, kappa)
-    report.problems += problems
-    if not problems:
-        report.facts.append(fact)
-    return report
+
+
+def _geometry_warnings(report: CheckReport, scenario: Scenario, profile: SensorProfile,
+                       built, s_grid: np.ndarray, kappa: np.ndarray) -> None:
+    from sim.scenario.geometry_warnings import junction_lane_warnings, kink_warnings
+
+    speed = scenario.speed_profile.scaled(profile.variation.speed_scale).at
+    span = (scenario.depart_pos_m, scenario.run_end_m)
+    src = display_path(scenario.path)
+    report.warnings += [f"{src}: {w}" for w in junction_lane_warnings(
+        built, scenario.geometry.name, speed, s_grid, kappa, span, MAX_LATERAL_ACCEL_MPS2)]
+    report.warnings += [f"{src}: {w}" for w in kink_warnings(built, speed, span,
+                                                             MAX_LATERAL_ACCEL_MPS2)]
