@@ -25,6 +25,10 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     new.add_argument("name", help="the new geometry's folder name")
     new.add_argument("--from", dest="source", default="four_way",
                      help="the geometry to copy (default: four_way)")
+    new.add_argument("--lat", type=float, default=None,
+                     help="latitude of the new origin (x = y = 0) [deg]; asked if omitted")
+    new.add_argument("--lon", type=float, default=None,
+                     help="longitude of the new origin [deg]; asked if omitted")
     new.set_defaults(handler=cmd_new)
 
 
@@ -85,7 +89,24 @@ def cmd_new(args: argparse.Namespace) -> int:
     from sim.scenario.new import scaffold
 
     root = args.scenarios_dir or scenario_mod.default_scenarios_root()
-    folder = scaffold(root, args.name, args.source)
-    print(f"created {display_path(folder)} from {args.source}: edit its XML and maneuver files, "
-          f"then `arcloc check {args.name}` and `arcloc run -s {args.name}/<maneuver>`")
+    lat = args.lat if args.lat is not None else _ask("--lat", "latitude of the origin [deg]: ")
+    lon = args.lon if args.lon is not None else _ask("--lon", "longitude of the origin [deg]: ")
+    folder = scaffold(root, args.name, args.source, lat, lon)
+    print(f"created {display_path(folder)} from {args.source} at {lat:g}, {lon:g}: edit its "
+          f"road files (an .osm must be replaced by an extract of the new place) and "
+          f"maneuver.toml, then `arcloc route {args.name}/maneuver`, `arcloc check {args.name}`"
+          f" and `arcloc run -s {args.name}`")
     return 0
+
+
+def _ask(field: str, prompt: str) -> float:
+    """A number typed at the terminal; without one (no terminal) the option is required."""
+    from sim.errors import ConfigError
+
+    if not sys.stdin.isatty():
+        raise ConfigError("arcloc new", field, "required (the origin's latitude and longitude)")
+    text = input(prompt).strip()
+    try:
+        return float(text)
+    except ValueError:
+        raise ConfigError("arcloc new", field, f"{text!r} is not a number") from None
