@@ -20,7 +20,8 @@ def _f(value: float, width: int, digits: int = 3) -> str:
 def table_ii(summary: pd.DataFrame) -> str:
     """Our RMSE X/Y for DR and MM with % improvement, the paper's values beside them, then
     along-/cross-track RMSE, max and final error of the matched estimate."""
-    head = (f"{'id':>2} {'scenario':<24}|{'DR X':>7} {'MM X':>7} {'impr%':>7} "
+    n = _name_width(summary)
+    head = (f"{'id':>2} {'scenario':<{n}}|{'DR X':>7} {'MM X':>7} {'impr%':>7} "
             f"{'DR Y':>7} {'MM Y':>7} {'impr%':>7} |{'paper':>6}{'DR X':>7} {'MM X':>7} "
             f"{'DR Y':>7} {'MM Y':>7} |{'MM along':>9} {'cross':>6} {'max':>6} {'final':>6}")
     lines = ["Table II (RMSE [m] over the GPS outage; ours | the paper's | matched: along/"
@@ -29,7 +30,7 @@ def table_ii(summary: pd.DataFrame) -> str:
         pid = getattr(row, "paper_id", None)
         paper = PAPER_TABLE_II.get(int(pid)) if pid is not None and not _nan(pid) else None
         pid_s = str(int(pid)) if paper else "-"
-        ours = (f"{pid_s:>2} {row.scenario:<24}|{_f(row.dr_rmse_x, 7)} {_f(row.mm_rmse_x, 7)} "
+        ours = (f"{pid_s:>2} {row.scenario:<{n}}|{_f(row.dr_rmse_x, 7)} {_f(row.mm_rmse_x, 7)} "
                 f"{_f(row.improvement_x_pct, 7, 1)} {_f(row.dr_rmse_y, 7)} "
                 f"{_f(row.mm_rmse_y, 7)} {_f(row.improvement_y_pct, 7, 1)} |")
         theirs = (f"{'':>6}{_f(paper.dr_x, 7)} {_f(paper.mm_x, 7)} {_f(paper.dr_y, 7)} "
@@ -51,9 +52,10 @@ def table_localizers(summary: pd.DataFrame, localizers: Sequence[str]) -> str:
         ("mm" if n == "arc_length" else n, n) for n in localizers]
     columns = [(m, _WIDTH.get(m.name, 6)) for m in METRICS if m.headline]
     width = sum(w + 1 for _, w in columns)
-    head1 = f"{'':>2} {'':<24}" + "".join(f"|{label[:width - 1]:^{width}}"
+    n = _name_width(summary)
+    head1 = f"{'':>2} {'':<{n}}" + "".join(f"|{label[:width - 1]:^{width}}"
                                          for _, label in groups) + f"|{'paper':^31}"
-    head2 = f"{'id':>2} {'scenario':<24}" + "".join(
+    head2 = f"{'id':>2} {'scenario':<{n}}" + "".join(
         "|" + "".join(f"{m.short:>{w}} " for m, w in columns) for _ in groups) + (
         f"|{'DR X':>7} {'MM X':>7} {'DR Y':>7} {'MM Y':>7} ")
     lines = ["RMSE [m] over the GPS outage, per localizer (X/Y east/north, along/cross-track); "
@@ -61,7 +63,7 @@ def table_localizers(summary: pd.DataFrame, localizers: Sequence[str]) -> str:
     for row in summary.itertuples(index=False):
         pid = getattr(row, "paper_id", None)
         paper = PAPER_TABLE_II.get(int(pid)) if pid is not None and not _nan(pid) else None
-        cells = f"{str(int(pid)) if paper else '-':>2} {row.scenario:<24}"
+        cells = f"{str(int(pid)) if paper else '-':>2} {row.scenario:<{n}}"
         get = row._asdict().get
         for prefix, _ in groups:
             cells += "|" + "".join(f"{_f(get(f'{prefix}_{m.name}'), w, 2)} " for m, w in columns)
@@ -69,6 +71,12 @@ def table_localizers(summary: pd.DataFrame, localizers: Sequence[str]) -> str:
                   f"{_f(paper.mm_y, 7, 2)} " if paper else f"|{'(not in the paper)':^31}")
         lines.append(cells)
     return "\n".join(lines)
+
+
+def _name_width(summary: pd.DataFrame) -> int:
+    """The scenario column's width: 24, or the longest name."""
+    names = [str(v) for v in summary["scenario"]] if "scenario" in summary else []
+    return max([24] + [len(v) for v in names])
 
 
 def _nan(v: object) -> bool:

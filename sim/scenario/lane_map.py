@@ -51,14 +51,28 @@ def read_net(net_file: Path) -> sumolib.net.Net:
 
 def route_edges(net_file: Path, edges: tuple[str, ...], route_from: str, route_to: str,
                 source: str | Path = "") -> tuple[str, ...]:
-    """The route's (non-internal) edges: as given, or the shortest path from/to (sumolib)."""
-    if edges:
-        return edges
+    """The route's (non-internal) edges: as given, or the shortest path from/to (sumolib). An
+    OpenStreetMap way id that is not an edge stands for its edges ``<way>#0..#n`` when they
+    form one chain (``from``: its first, ``to``: its last)."""
+    from sim.scenario.osm_ways import nearest_edges, way_chain
+
     net = read_net(net_file)
-    for field, edge_id in (("route.from", route_from), ("route.to", route_to)):
+    if edges:
+        expanded: list[str] = []
+        for edge_id in edges:
+            chain = () if net.hasEdge(edge_id) else way_chain(net, edge_id)
+            expanded += list(chain or (edge_id,))
+        return tuple(expanded)
+    ends = []
+    for field, edge_id, pick in (("route.from", route_from, 0), ("route.to", route_to, -1)):
         if not net.hasEdge(edge_id):
-            raise ConfigError(source, field, f"no edge {edge_id!r} in the net")
-    path, _cost = net.getShortestPath(net.getEdge(route_from), net.getEdge(route_to))
+            chain = way_chain(net, edge_id)
+            if not chain:
+                raise ConfigError(source, field, f"no edge {edge_id!r} in the net"
+                                  + nearest_edges(net, edge_id))
+            edge_id = chain[pick]
+        ends.append(edge_id)
+    path, _cost = net.getShortestPath(net.getEdge(ends[0]), net.getEdge(ends[1]))
     if not path:
         raise ConfigError(source, "route.to", f"edge {route_to!r} cannot be reached from "
                           f"{route_from!r}")
@@ -77,7 +91,10 @@ def build_lane_chain(net_file: Path, edges: tuple[str, ...], lane: int,
     net = read_net(net_file)
     for i, edge_id in enumerate(edges):
         if not net.hasEdge(edge_id):
-            raise ConfigError(source, f"route.edges[{i}]", f"no edge {edge_id!r} in the net")
+            from sim.scenario.osm_ways import nearest_edges
+
+            raise ConfigError(source, f"route.edges[{i}]", f"no edge {edge_id!r} in the net"
+                              + nearest_edges(net, edge_id))
     first = net.getEdge(edges[0])
     if lane >= first.getLaneNumber():
         raise ConfigError(source, "route.lane", f"edge {edges[0]!r} has lanes "

@@ -120,15 +120,23 @@ class SensorProfile:
     map_error: MapError = MapError()  # the localizer's map vs the true lane ([map])
 
 
+BUILTIN_PROFILES = Path(__file__).resolve().parents[2] / "scenarios" / "sensors"
+"""The profiles shipped with arcloc, found whatever ``--scenarios-dir`` says."""
+
+
 def profile_path(name_or_path: str, root: Path | None = None) -> Path:
-    """A profile given by name (``paper``) is ``<scenarios>/sensors/<name>.toml``."""
+    """A profile given by name (``paper``) is ``<scenarios>/sensors/<name>.toml``, else the
+    built-in one of that name (``scenarios/sensors/`` of this checkout)."""
     p = Path(name_or_path)
     if p.suffix == ".toml" or "/" in name_or_path:
         return p
     folder = (root or default_scenarios_root()) / "sensors"
     path = folder / f"{name_or_path}.toml"
+    builtin = BUILTIN_PROFILES
+    if not path.exists() and (builtin / f"{name_or_path}.toml").exists():
+        return builtin / f"{name_or_path}.toml"  # --scenarios-dir without its own profiles
     if not path.exists():
-        known = sorted(q.stem for q in folder.glob("*.toml"))
+        known = sorted({q.stem for f in (folder, builtin) for q in f.glob("*.toml")})
         import difflib
 
         close = difflib.get_close_matches(name_or_path, known, n=2, cutoff=0.5)
