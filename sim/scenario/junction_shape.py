@@ -78,8 +78,13 @@ def shape_connection(folder: Path, from_lane: str, to_lane: str,
                 arc = tangent_arc(tuple(p0), h0, tuple(p1), h1, spacing_m)
             except ValueError as exc:
                 raise ConfigError(folder, "--to", f"{from_lane} -> {to_lane}: {exc}") from None
+            if attempt == 1:  # the connections netconvert made from this edge, kept
+                keep = tuple((f_lane.getEdge().getID(), ln.getIndex(), c.getToLane().getEdge()
+                              .getID(), c.getToLane().getIndex())
+                             for ln in f_lane.getEdge().getLanes() for c in ln.getOutgoing())
             if not set_connection_shape(con_file, f_lane.getEdge().getID(), f_lane.getIndex(),
-                                        t_lane.getEdge().getID(), t_lane.getIndex(), arc.points):
+                                        t_lane.getEdge().getID(), t_lane.getIndex(), arc.points,
+                                        keep):
                 break
             changed = True
         else:
@@ -106,16 +111,26 @@ def _verify(net, f_lane, t_lane, h0: float, h1: float, con_file: Path):
         points += [tuple(p[:2]) for p in lane.getShape()]
         nxt = lane.getOutgoing()
         via = nxt[0].getViaLaneID() if nxt else ""
-    if len(points) < 2:
-        return 0.0, 0.0, tuple(lanes)
     xy = np.asarray(points)
-    first = math.atan2(*(xy[1] - xy[0])[::-1])
-    last = math.atan2(*(xy[-1] - xy[-2])[::-1])
+    if len(xy) < 3:
+        return 0.0, 0.0, tuple(lanes)
+    first, last = end_tangent(xy), end_tangent(xy[::-1]) + math.pi
 
     def diff(a: float, b: float) -> float:
         return abs(math.degrees(math.atan2(math.sin(a - b), math.cos(a - b))))
 
     return diff(first, h0), diff(last, h1), tuple(lanes)
+
+
+def end_tangent(xy: np.ndarray) -> float:
+    """The heading [rad] of a polyline at its first point: extrapolated from its first two
+    chords (on a circle, chord k points at h0 + (k - 1/2) delta, so 1.5 h1 - 0.5 h2 = h0)."""
+    h1 = math.atan2(xy[1, 1] - xy[0, 1], xy[1, 0] - xy[0, 0])
+    h2 = math.atan2(xy[2, 1] - xy[1, 1], xy[2, 0] - xy[1, 0])
+    turn = math.atan2(math.sin(h2 - h1), math.cos(h2 - h1))
+    seg1, seg2 = np.hypot(*(xy[1] - xy[0])), np.hypot(*(xy[2] - xy[1]))
+    # chords of unequal length: the turn per metre, back to the first point
+    return h1 - turn * seg1 / (seg1 + seg2)
 
 
 def _restore(con_file: Path, original: str | None) -> None:
