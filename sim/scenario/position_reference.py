@@ -63,23 +63,14 @@ def parse_reference(text: str) -> Reference:
 
 def resolve_reference(ref: Reference, route: BuiltRoute) -> float:
     """The route position [m] of ``ref`` on ``route``; a :class:`ValueError` names what is
-    unknown and the nearest candidates."""
-    from sim.scenario.lane_map import read_net
-
+    unknown and the nearest candidates (the net is read only to tell those apart)."""
     if ref.kind == "route":
         base = 0.0 if ref.anchor == "start" else route.length_m
         return base + ref.offset_m
-    net = read_net(route.net_file)
     if ref.kind == "junction":
         passed = [j for j in route.junctions if j.node_id == ref.target]
         if not passed:
-            on_route = [j.node_id for j in route.junctions]
-            if not net.hasNode(ref.target):
-                raise ValueError(f"no junction {ref.target!r} in the net"
-                                 + _nearest(ref.target, on_route + [n.getID() for n in
-                                                                    net.getNodes()]))
-            raise ValueError(f"junction {ref.target!r} is not passed by the route; it passes "
-                             f"{', '.join(on_route) or 'no junction'}")
+            raise ValueError(_unknown_junction(ref.target, route))
         if len(passed) > 1:
             raise ValueError(f"the route passes junction {ref.target!r} {len(passed)} times; "
                              "name a lane instead")
@@ -87,20 +78,36 @@ def resolve_reference(ref: Reference, route: BuiltRoute) -> float:
         return (junction.start_m if ref.anchor == "start" else junction.end_m) + ref.offset_m
     if ref.kind == "lane":
         lanes = [ln for ln in route.lanes if ln.lane_id == ref.target]
-        what, ids = "lane", [ln.lane_id for ln in route.lanes]
-        exists = _has_lane(net, ref.target)
     else:
         lanes = [ln for ln in route.lanes if not ln.junction
                  and ln.lane_id.rsplit("_", 1)[0] == ref.target]
-        what, ids = "edge", list(route.edges)
-        exists = net.hasEdge(ref.target)
     if not lanes:
-        if exists:
-            raise ValueError(f"{what} {ref.target!r} is not on the route; its {what}s: "
-                             f"{', '.join(ids)}")
-        raise ValueError(f"no {what} {ref.target!r} in the net" + _nearest(ref.target, ids))
+        raise ValueError(_unknown_lane_or_edge(ref.kind, ref.target, route))
     lane = lanes[0]
     return (lane.start_m if ref.anchor == "start" else lane.end_m) + ref.offset_m
+
+
+def _unknown_junction(node_id: str, route: BuiltRoute) -> str:
+    from sim.scenario.lane_map import read_net
+
+    net = read_net(route.net_file)
+    on_route = [j.node_id for j in route.junctions]
+    if not net.hasNode(node_id):
+        return f"no junction {node_id!r} in the net" + _nearest(
+            node_id, on_route + [n.getID() for n in net.getNodes()])
+    return (f"junction {node_id!r} is not passed by the route; it passes "
+            f"{', '.join(on_route) or 'no junction'}")
+
+
+def _unknown_lane_or_edge(kind: str, target: str, route: BuiltRoute) -> str:
+    from sim.scenario.lane_map import read_net
+
+    net = read_net(route.net_file)
+    ids = [ln.lane_id for ln in route.lanes] if kind == "lane" else list(route.edges)
+    exists = _has_lane(net, target) if kind == "lane" else net.hasEdge(target)
+    if exists:
+        return f"{kind} {target!r} is not on the route; its {kind}s: {', '.join(ids)}"
+    return f"no {kind} {target!r} in the net" + _nearest(target, ids)
 
 
 def _has_lane(net: Any, lane_id: str) -> bool:
