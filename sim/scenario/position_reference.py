@@ -93,8 +93,9 @@ def _unknown_junction(node_id: str, route: BuiltRoute) -> str:
     net = read_net(route.net_file)
     on_route = [j.node_id for j in route.junctions]
     if not net.hasNode(node_id):
-        return f"no junction {node_id!r} in the net" + _nearest(
-            node_id, on_route + [n.getID() for n in net.getNodes()])
+        return (f"no junction {node_id!r} in the net"
+                + _nearest(node_id, on_route + [n.getID() for n in net.getNodes()])
+                + f"; the route passes {', '.join(on_route) or 'no junction'}")
     return (f"junction {node_id!r} is not passed by the route; it passes "
             f"{', '.join(on_route) or 'no junction'}")
 
@@ -107,7 +108,8 @@ def _unknown_lane_or_edge(kind: str, target: str, route: BuiltRoute) -> str:
     exists = _has_lane(net, target) if kind == "lane" else net.hasEdge(target)
     if exists:
         return f"{kind} {target!r} is not on the route; its {kind}s: {', '.join(ids)}"
-    return f"no {kind} {target!r} in the net" + _nearest(target, ids)
+    return (f"no {kind} {target!r} in the net" + _nearest(target, ids)
+            + f"; the route's {kind}s: {', '.join(ids)}")
 
 
 def _has_lane(net: Any, lane_id: str) -> bool:
@@ -119,9 +121,9 @@ def _has_lane(net: Any, lane_id: str) -> bool:
 
 
 def _nearest(name: str, candidates: list[str]) -> str:
-    close = difflib.get_close_matches(name, list(dict.fromkeys(candidates)), n=3, cutoff=0.4)
-    return f"; nearest: {', '.join(close)}" if close else (
-        f"; the route's: {', '.join(candidates[:8])}" if candidates else "")
+    by_lower = {c.lower(): c for c in reversed(list(dict.fromkeys(candidates)))}
+    close = difflib.get_close_matches(name.lower(), list(by_lower), n=3, cutoff=0.4)
+    return f"; nearest: {', '.join(by_lower[c] for c in close)}" if close else ""
 
 
 Resolve = Callable[[str, str], float]
