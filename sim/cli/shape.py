@@ -4,6 +4,7 @@ the junction lane's ``shape`` into the geometry's ``.con.xml``."""
 from __future__ import annotations
 
 import argparse
+import math
 
 from sim.errors import ConfigError, display_path
 
@@ -37,10 +38,14 @@ def cmd_shape(args: argparse.Namespace) -> int:
     r = shape_connection(root / args.geometry, args.from_lane, args.to_lane, args.spacing)
     what = "wrote" if r.changed else "unchanged"
     arc = r.arc
-    print(f"{what} {display_path(r.con_file)}: {args.from_lane} -> {args.to_lane}: "
-          f"{abs(arc.turn_deg):.1f} deg {'left' if arc.turn_deg > 0 else 'right'}, arc R "
-          f"{arc.radius_m:.2f} m, straight {arc.straight_before_m:.2f} m before and "
-          f"{arc.straight_after_m:.2f} m after, {len(arc.points)} points; on the rebuilt net "
+    if math.isinf(arc.radius_m):
+        form = "a straight line (the lane ends are aligned)"
+    else:
+        form = (f"{abs(arc.turn_deg):.1f} deg {'left' if arc.turn_deg > 0 else 'right'}, arc R "
+                f"{arc.radius_m:.2f} m, straight {arc.straight_before_m:.2f} m before and "
+                f"{arc.straight_after_m:.2f} m after")
+    print(f"{what} {display_path(r.con_file)}: {args.from_lane} -> {args.to_lane}: {form}, "
+          f"{len(arc.points)} points; on the rebuilt net "
           f"({', '.join(r.junction_lanes) or 'no junction lane'}) the heading meets the lane "
           f"ends within {r.entry_error_deg:.2f} / {r.exit_error_deg:.2f} deg")
     return 0

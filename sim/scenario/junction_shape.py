@@ -122,15 +122,18 @@ def _verify(net, f_lane, t_lane, h0: float, h1: float, con_file: Path):
     return diff(first, h0), diff(last, h1), tuple(lanes)
 
 
-def end_tangent(xy: np.ndarray) -> float:
-    """The heading [rad] of a polyline at its first point: extrapolated from its first two
-    chords (on a circle, chord k points at h0 + (k - 1/2) delta, so 1.5 h1 - 0.5 h2 = h0)."""
-    h1 = math.atan2(xy[1, 1] - xy[0, 1], xy[1, 0] - xy[0, 0])
-    h2 = math.atan2(xy[2, 1] - xy[1, 1], xy[2, 0] - xy[1, 0])
-    turn = math.atan2(math.sin(h2 - h1), math.cos(h2 - h1))
-    seg1, seg2 = np.hypot(*(xy[1] - xy[0])), np.hypot(*(xy[2] - xy[1]))
-    # chords of unequal length: the turn per metre, back to the first point
-    return h1 - turn * seg1 / (seg1 + seg2)
+def end_tangent(xy: np.ndarray, chord_m: float = 2.0) -> float:
+    """The heading [rad] of a polyline at its first point, from two chords of ``chord_m`` [m]
+    (less on a short line) extrapolated back: on a circle the chords point at h0 + delta/2 and
+    h0 + 3 delta/2. Chords of metres keep the net's coordinate rounding (1 cm by default) from
+    dominating."""
+    s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(xy, axis=0).T))])
+    c = min(chord_m, s[-1] / 2)
+    at = np.column_stack([np.interp([0.0, c, 2 * c], s, xy[:, 0]),
+                          np.interp([0.0, c, 2 * c], s, xy[:, 1])])
+    h1 = math.atan2(at[1, 1] - at[0, 1], at[1, 0] - at[0, 0])
+    h2 = math.atan2(at[2, 1] - at[1, 1], at[2, 0] - at[1, 0])
+    return h1 - math.atan2(math.sin(h2 - h1), math.cos(h2 - h1)) / 2
 
 
 def _restore(con_file: Path, original: str | None) -> None:

@@ -78,7 +78,7 @@ def _geometry_toml(path: Path, name: str, source: str, proj: str, lat: float,
         if option == "--proj":
             options[i + 1] = proj
     lines = [f'description = "{name}: copied from {source}; describe it in one line"',
-             'place = ""   # where it is, e.g. "Columbus, OH - N High St at Whetstone Park"',
+             'place = ""   # where it is: city, street, landmark',
              "netconvert_options = [" + ", ".join(_quote(o) for o in options) + "]"]
     if "location" in data:
         lines += ["", "[location]   # the lat/lon [deg] of x = y = 0",

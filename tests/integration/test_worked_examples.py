@@ -16,7 +16,8 @@ ARCLOC = Path(sys.executable).parent / "arcloc"
 
 
 @pytest.mark.parametrize("geometry,maneuver", [("s_curve_t", "left_turn"),
-                                               ("osm_roundabout", "through")])
+                                               ("osm_roundabout", "through"),
+                                               ("skew_t", "left_turn")])
 def test_worked_example_runs_from_a_copied_folder(tmp_path, geometry, maneuver):
     root = tmp_path / "scenarios"
     shutil.copytree(REPO / "scenarios" / geometry, root / geometry)
@@ -38,3 +39,15 @@ def test_worked_example_runs_from_a_copied_folder(tmp_path, geometry, maneuver):
     assert row.scenario == f"{geometry}/{maneuver}"
     assert row.mm_rmse_x < 1.5 and row.mm_rmse_y < 1.5
     assert (tmp_path / "r" / "runs" / "paper" / f"{geometry}__{maneuver}.png").exists()
+
+
+def test_the_reference_example_holds_no_hand_measured_position():
+    """skew_t's maneuver writes every route position as a reference (README: a worked example
+    of positions by reference)."""
+    import tomllib
+
+    data = tomllib.loads((REPO / "scenarios" / "skew_t" / "left_turn.toml").read_text())
+    positions = [data["maneuver"]["start_m"], data["maneuver"]["end_m"],
+                 data["outage"]["start_m"], data["run"]["end_m"],
+                 *data["speed_profile"]["position_m"]]
+    assert all(isinstance(p, str) for p in positions)
