@@ -125,15 +125,21 @@ def test_an_infeasible_speed_profile(root):
 
 
 def test_new_scaffolds_a_geometry_that_checks_and_runs(root, tmp_path):
-    proc = arcloc(root, "new", "my_junction", "--from", "four_way")
+    proc = arcloc(root, "new", "my_junction", "--from", "four_way", "--lat", "39.99",
+                  "--lon", "-83.01")
     assert proc.returncode == 0, proc.stderr
     folder = root / "my_junction"
     assert (folder / "my_junction.nod.xml").exists() and not list(folder.glob("four_way.*"))
-    assert "paper_id" not in (folder / "left_turn.toml").read_text()
+    # one skeleton instead of the source's maneuvers; the user writes the maneuver
+    assert sorted(p.name for p in folder.glob("*.toml")) == ["geometry.toml", "maneuver.toml"]
+    (folder / "maneuver.toml").unlink()
+    text = (root / "four_way" / "left_turn.toml").read_text()
+    (folder / "left_turn.toml").write_text(
+        "".join(ln for ln in text.splitlines(keepends=True) if not ln.startswith("paper_id")))
     assert arcloc(root, "check", "my_junction").returncode == 0
     run = arcloc(root, "run", "-s", "my_junction/left_turn", "--no-plots",
                  "--results-dir", str(tmp_path / "res"))
     assert run.returncode == 0, run.stderr
     assert "my_junction/left_turn" in run.stdout
-    again = arcloc(root, "new", "my_junction", "--from", "four_way")
+    again = arcloc(root, "new", "my_junction", "--from", "four_way", "--lat", "1", "--lon", "1")
     assert again.returncode == 2 and "already exists" in again.stderr
