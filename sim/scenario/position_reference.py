@@ -23,7 +23,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from sim.errors import ConfigError
+from sim.errors import ArclocError, ConfigError
 from sim.scenario.built_route import BuiltRoute
 from sim.scenario.toml_table import Table, check_number
 
@@ -151,7 +151,14 @@ class PositionResolver:
         except ValueError as exc:
             raise ConfigError(self.source, field, str(exc)) from None
         try:
-            return resolve_reference(ref, self.route)
+            route = self.route
+        except ConfigError:
+            raise
+        except ArclocError as exc:  # netconvert rejected the sources
+            raise ConfigError(self.source, field, f"{text!r} needs the built net: {exc}") \
+                from None
+        try:
+            return resolve_reference(ref, route)
         except ValueError as exc:
             raise ConfigError(self.source, field, f"{text!r}: {exc}") from None
 
