@@ -4,6 +4,7 @@ kept, and the file replaced atomically."""
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 from xml.etree import ElementTree as ET
 
@@ -50,8 +51,11 @@ def set_connection_shape(con_file: Path, from_edge: str, from_lane: int, to_edge
         if not _find(root, _attributes(other)):
             ET.SubElement(root, "connection", _attributes(other))
     ET.indent(root, space="    ")
-    new = '<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, encoding="unicode") \
-        + "\n"
+    # comments before the root element (ElementTree keeps only those inside it)
+    start = re.search(r"<connections\b", text)
+    prolog = re.sub(r"<\?xml[^>]*\?>\s*", "", text[:start.start()] if start else "")
+    new = ('<?xml version="1.0" encoding="UTF-8"?>\n' + prolog
+           + ET.tostring(root, encoding="unicode") + "\n")
     if new == text:
         return False
     write_atomic(con_file, lambda p: p.write_text(new))
