@@ -124,11 +124,12 @@ def compare(means: pd.DataFrame, baseline: pd.DataFrame,
 
 
 def verdict_table(verdicts: list[Verdict]) -> str:
-    lines = [f"{'scenario':<24} {'metric':<15} {'baseline':>9} {'now':>9} {'delta':>9} "
+    n = max([24] + [len(v.scenario) for v in verdicts])  # the column sized to the names
+    lines = [f"{'scenario':<{n}} {'metric':<15} {'baseline':>9} {'now':>9} {'delta':>9} "
              f"{'allowed':>8}  result"]
     lines.append("-" * len(lines[0]))
     for v in verdicts:
-        lines.append(f"{v.scenario:<24} {v.metric:<15} {v.baseline:9.4f} {v.now:9.4f} "
+        lines.append(f"{v.scenario:<{n}} {v.metric:<15} {v.baseline:9.4f} {v.now:9.4f} "
                      f"{v.delta:+9.4f} {v.allowed:8.4f}  {v.status}")
     return "\n".join(lines)
 
