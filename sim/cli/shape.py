@@ -46,6 +46,6 @@ def cmd_shape(args: argparse.Namespace) -> int:
                 f"{arc.straight_after_m:.2f} m after")
     print(f"{what} {display_path(r.con_file)}: {args.from_lane} -> {args.to_lane}: {form}, "
           f"{len(arc.points)} points; on the rebuilt net "
-          f"({', '.join(r.junction_lanes) or 'no junction lane'}) the heading meets the lane "
-          f"ends within {r.entry_error_deg:.2f} / {r.exit_error_deg:.2f} deg")
+          f"({', '.join(r.junction_lanes) or 'no junction lane'}) it lies within "
+          f"{r.deviation_m:.3f} m of the arc, whose ends are the lane ends, tangent")
     return 0

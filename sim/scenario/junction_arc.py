@@ -22,6 +22,7 @@ class TangentArc:
     turn_deg: float           # [deg] heading change, positive = left
     straight_before_m: float  # [m] straight piece from p0 before the arc
     straight_after_m: float   # [m] straight piece after the arc to p1
+    centre: tuple[float, float] | None = None  # [m] the arc's centre (None for a straight)
 
 
 def tangent_arc(p0: tuple[float, float], h0: float, p1: tuple[float, float], h1: float,
@@ -63,7 +64,7 @@ def tangent_arc(p0: tuple[float, float], h0: float, p1: tuple[float, float], h1:
     if u - tangent > 1e-9:
         pieces.append(_straight(end, b, spacing_m)[1:])
     return TangentArc(np.vstack(pieces), float(radius), math.degrees(turn),
-                      float(t - tangent), float(u - tangent))
+                      float(t - tangent), float(u - tangent), (float(centre[0]), float(centre[1])))
 
 
 def _straight(a: np.ndarray, b: np.ndarray, spacing_m: float) -> np.ndarray:

@@ -26,8 +26,7 @@ class ShapeResult:
     arc: TangentArc
     passes: int                 # rebuilds until the shape stopped changing
     changed: bool               # the file was written
-    entry_error_deg: float      # [deg] built junction lane's first heading vs the lane end's
-    exit_error_deg: float       # [deg] its last heading vs the next lane's start
+    deviation_m: float          # [m] the built junction lanes' points from the arc, at most
     junction_lanes: tuple[str, ...]
 
 
@@ -90,15 +89,17 @@ def shape_connection(folder: Path, from_lane: str, to_lane: str,
         else:
             raise ArclocError(f"{con_file}: the lane ends still moved after {MAX_PASSES} "
                               "rebuilds; the shape was not settled")
-        entry, exit_, lanes = _verify(net, f_lane, t_lane, h0, h1, con_file)
+        deviation, lanes = _verify(net, f_lane, t_lane, arc, con_file)
     except BaseException:
         if changed:
             _restore(con_file, original)
         raise
-    return ShapeResult(con_file, arc, passes, changed, entry, exit_, lanes)
+    return ShapeResult(con_file, arc, passes, changed, deviation, lanes)
 
 
-def _verify(net, f_lane, t_lane, h0: float, h1: float, con_file: Path):
+def _verify(net, f_lane, t_lane, arc: TangentArc, con_file: Path):
+    """The junction lanes netconvert built for the connection, and how far their points lie
+    from ``arc`` [m] at most (coordinate rounding: 1 cm by default, 1 mm with --precision 3)."""
     conns = [c for c in f_lane.getOutgoing() if c.getToLane() is t_lane]
     if not conns:
         raise ConfigError(con_file, "connection", f"netconvert made no connection "
@@ -111,29 +112,19 @@ def _verify(net, f_lane, t_lane, h0: float, h1: float, con_file: Path):
         points += [tuple(p[:2]) for p in lane.getShape()]
         nxt = lane.getOutgoing()
         via = nxt[0].getViaLaneID() if nxt else ""
-    xy = np.asarray(points)
-    if len(xy) < 3:
-        return 0.0, 0.0, tuple(lanes)
-    first, last = end_tangent(xy), end_tangent(xy[::-1]) + math.pi
-
-    def diff(a: float, b: float) -> float:
-        return abs(math.degrees(math.atan2(math.sin(a - b), math.cos(a - b))))
-
-    return diff(first, h0), diff(last, h1), tuple(lanes)
+    if not points:
+        return 0.0, ()
+    return float(max(distance_to_polyline(p, arc.points) for p in points)), tuple(lanes)
 
 
-def end_tangent(xy: np.ndarray, chord_m: float = 2.0) -> float:
-    """The heading [rad] of a polyline at its first point, from two chords of ``chord_m`` [m]
-    (less on a short line) extrapolated back: on a circle the chords point at h0 + delta/2 and
-    h0 + 3 delta/2. Chords of metres keep the net's coordinate rounding (1 cm by default) from
-    dominating."""
-    s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(xy, axis=0).T))])
-    c = min(chord_m, s[-1] / 2)
-    at = np.column_stack([np.interp([0.0, c, 2 * c], s, xy[:, 0]),
-                          np.interp([0.0, c, 2 * c], s, xy[:, 1])])
-    h1 = math.atan2(at[1, 1] - at[0, 1], at[1, 0] - at[0, 0])
-    h2 = math.atan2(at[2, 1] - at[1, 1], at[2, 0] - at[1, 0])
-    return h1 - math.atan2(math.sin(h2 - h1), math.cos(h2 - h1)) / 2
+def distance_to_polyline(point: tuple[float, float], line: np.ndarray) -> float:
+    """[m] from ``point`` to the nearest point of ``line`` (n, 2)."""
+    a, b = line[:-1], line[1:]
+    ab = b - a
+    t = np.clip(np.einsum("ij,ij->i", np.asarray(point) - a, ab)
+                / np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-18), 0.0, 1.0)
+    nearest = a + t[:, None] * ab
+    return float(np.min(np.hypot(*(nearest - np.asarray(point)).T)))
 
 
 def _restore(con_file: Path, original: str | None) -> None:

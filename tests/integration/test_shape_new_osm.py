@@ -64,9 +64,8 @@ def test_shape_writes_a_tangent_arc_and_is_idempotent(tmp_path):
     assert np.allclose(np.hypot(*(xy - centre).T), expected.radius_m, atol=0.01)
     assert np.allclose(xy[0], after.getLane("S_in_1").getShape()[-1], atol=0.002)
     assert np.allclose(xy[-1], after.getLane("W_out_1").getShape()[0], atol=0.002)
-    # tangency as measured on a net of 1 cm coordinates
-    entry, exit_ = re.search(r"within ([\d.]+) / ([\d.]+) deg", proc.stdout).groups()
-    assert float(entry) < 0.5 and float(exit_) < 0.5, proc.stdout
+    # the built lane is the arc, to the net's 1 cm coordinates
+    assert float(re.search(r"within ([\d.]+) m of the arc", proc.stdout).group(1)) <= 0.01
     assert sorted(c.getToLane().getID() for ln in after.getEdge("S_in").getLanes()
                   for c in ln.getOutgoing()) == outgoing
 

@@ -6,11 +6,10 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import assume, given
+from hypothesis import given
 from hypothesis import strategies as st
 
 from sim.scenario.junction_arc import tangent_arc
-from sim.scenario.junction_shape import end_tangent
 
 
 def test_a_symmetric_right_angle_is_a_quarter_circle():
@@ -37,21 +36,28 @@ def test_the_longer_side_gets_a_straight_piece():
        st.sampled_from([-1, 1]), st.floats(3, 60), st.floats(3, 60))
 def test_tangent_to_both_ends_with_the_radius_of_the_corner(h0, turn, side, t, u):
     h1 = h0 + side * turn
+    d0, d1 = np.array([math.cos(h0), math.sin(h0)]), np.array([math.cos(h1), math.sin(h1)])
     corner = np.array([10.0, -4.0])
-    p0 = corner - t * np.array([math.cos(h0), math.sin(h0)])
-    p1 = corner + u * np.array([math.cos(h1), math.sin(h1)])
+    p0, p1 = corner - t * d0, corner + u * d1
     arc = tangent_arc(tuple(p0), h0, tuple(p1), h1, spacing_m=0.25)
-    assert arc.radius_m == pytest.approx(min(t, u) / math.tan(turn / 2), rel=1e-9)
-    assume(len(arc.points) >= 3)
-    start, end = end_tangent(arc.points), end_tangent(arc.points[::-1]) + math.pi
-
-    def diff(a, b):
-        return abs(math.atan2(math.sin(a - b), math.cos(a - b)))
-
-    # end_tangent reads the polyline between its points: a 0.25 m chord's sag on R >= 1.7 m
-    # bounds it to 1e-3 rad
-    assert diff(start, h0) < 1e-3 and diff(end, h1) < 1e-3
+    radius = min(t, u) / math.tan(turn / 2)
+    assert arc.radius_m == pytest.approx(radius, rel=1e-9)
     assert np.allclose(arc.points[0], p0) and np.allclose(arc.points[-1], p1)
+    centre = np.asarray(arc.centre)
+    start = p0 + arc.straight_before_m * d0   # the arc meets the straight pieces ...
+    end = p1 - arc.straight_after_m * d1
+    # ... where the radius is perpendicular to them: tangent at both ends
+    assert abs(float((start - centre) @ d0)) < 1e-6 * radius
+    assert abs(float((end - centre) @ d1)) < 1e-6 * radius
+    dist = np.hypot(*(arc.points - centre).T)
+    on_arc = np.isclose(dist, radius, rtol=1e-9)
+    assert on_arc.sum() >= 2
+    # every other point lies on a straight piece along a lane end's direction
+    off = arc.points[~on_arc]
+    cross0 = np.abs((off - p0) @ np.array([-d0[1], d0[0]]))
+    cross1 = np.abs((off - p1) @ np.array([-d1[1], d1[0]]))
+    assert np.all(np.minimum(cross0, cross1) < 1e-6)
+    assert np.max(np.hypot(*np.diff(arc.points, axis=0).T)) <= 0.25 + 1e-9
 
 
 @pytest.mark.parametrize("p1,h1,match", [
