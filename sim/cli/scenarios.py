@@ -17,12 +17,18 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     check.add_argument("names", nargs="*", metavar="SCENARIO",
                        help="<geometry>/<maneuver> or <geometry> (default: every scenario)")
     check.add_argument("--profile", default="paper", help="vehicle limits from this profile")
+    check.add_argument("-v", "--verbose", action="store_true",
+                       help="also show each route (as `arcloc route`)")
     check.set_defaults(handler=cmd_check)
 
     new = sub.add_parser("new", help="scaffold a new geometry folder from an existing one")
     new.add_argument("name", help="the new geometry's folder name")
     new.add_argument("--from", dest="source", default="four_way",
                      help="the geometry to copy (default: four_way)")
+    new.add_argument("--lat", type=float, default=None,
+                     help="latitude of the new origin (x = y = 0) [deg]; asked if omitted")
+    new.add_argument("--lon", type=float, default=None,
+                     help="longitude of the new origin [deg]; asked if omitted")
     new.set_defaults(handler=cmd_new)
 
 
@@ -47,6 +53,7 @@ def cmd_scenarios(args: argparse.Namespace) -> int:
 def cmd_check(args: argparse.Namespace) -> int:
     from sim.scenario import loading as scenario_mod
     from sim.scenario.check import check_scenario
+    from sim.scenario.route_report import format_report
     from sim.scenario.sensor_profile import load_profile
 
     root = args.scenarios_dir or scenario_mod.default_scenarios_root()
@@ -62,13 +69,17 @@ def cmd_check(args: argparse.Namespace) -> int:
             scenario_mod.resolve([name], root)  # raises the unknown-name error with matches
     failed = 0
     for path in paths:
-        report = check_scenario(path, profile)
+        report = check_scenario(path, profile, args.verbose)
         if report.ok:
             print(f"ok    {report.name}: " + "; ".join(report.facts))
         else:
             failed += 1
             for problem in report.problems:
                 print(f"FAIL  {report.name}: {problem}", file=sys.stderr)
+        for warning in report.warnings:
+            print(f"warn  {report.name}: {warning}", file=sys.stderr)
+        if report.route is not None:
+            print(format_report(report.name, report.route))
     print(f"check: {len(paths) - failed} ok, {failed} failed")
     return EXIT_USER_ERROR if failed else 0
 
@@ -78,7 +89,24 @@ def cmd_new(args: argparse.Namespace) -> int:
     from sim.scenario.new import scaffold
 
     root = args.scenarios_dir or scenario_mod.default_scenarios_root()
-    folder = scaffold(root, args.name, args.source)
-    print(f"created {display_path(folder)} from {args.source}: edit its XML and maneuver files, "
-          f"then `arcloc check {args.name}` and `arcloc run -s {args.name}/<maneuver>`")
+    lat = args.lat if args.lat is not None else _ask("--lat", "latitude of the origin [deg]: ")
+    lon = args.lon if args.lon is not None else _ask("--lon", "longitude of the origin [deg]: ")
+    folder = scaffold(root, args.name, args.source, lat, lon)
+    print(f"created {display_path(folder)} from {args.source} at {lat:g}, {lon:g}: edit its "
+          f"road files (an .osm must be replaced by an extract of the new place) and "
+          f"maneuver.toml, then `arcloc route {args.name}/maneuver`, `arcloc check {args.name}`"
+          f" and `arcloc run -s {args.name}`")
     return 0
+
+
+def _ask(field: str, prompt: str) -> float:
+    """A number typed at the terminal; without one (no terminal) the option is required."""
+    from sim.errors import ConfigError
+
+    if not sys.stdin.isatty():
+        raise ConfigError("arcloc new", field, "required (the origin's latitude and longitude)")
+    text = input(prompt).strip()
+    try:
+        return float(text)
+    except ValueError:
+        raise ConfigError("arcloc new", field, f"{text!r} is not a number") from None

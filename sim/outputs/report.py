@@ -25,7 +25,8 @@ def _improvement(dr: float, value: float, width: int) -> str:
 def table_ii(summary: pd.DataFrame) -> str:
     """Our RMSE X/Y for DR and MM with % improvement, the paper's values beside them, then
     along-/cross-track RMSE, max and final error of the matched estimate."""
-    head = (f"{'id':>2} {'scenario':<24}|{'DR X':>7} {'MM X':>7} {'impr%':>7} "
+    n = _name_width(summary)
+    head = (f"{'id':>2} {'scenario':<{n}}|{'DR X':>7} {'MM X':>7} {'impr%':>7} "
             f"{'DR Y':>7} {'MM Y':>7} {'impr%':>7} |{'paper':>6}{'DR X':>7} {'MM X':>7} "
             f"{'DR Y':>7} {'MM Y':>7} |{'MM along':>9} {'cross':>6} {'max':>6} {'final':>6}")
     lines = ["Table II (RMSE [m] over the GPS outage; ours | the paper's | matched: along/"
@@ -34,7 +35,7 @@ def table_ii(summary: pd.DataFrame) -> str:
         pid = getattr(row, "paper_id", None)
         paper = PAPER_TABLE_II.get(int(pid)) if pid is not None and not _nan(pid) else None
         pid_s = str(int(pid)) if paper else "-"
-        ours = (f"{pid_s:>2} {row.scenario:<24}|{_f(row.dr_rmse_x, 7)} {_f(row.mm_rmse_x, 7)} "
+        ours = (f"{pid_s:>2} {row.scenario:<{n}}|{_f(row.dr_rmse_x, 7)} {_f(row.mm_rmse_x, 7)} "
                 f"{_improvement(row.dr_rmse_x, row.improvement_x_pct, 7)} {_f(row.dr_rmse_y, 7)} "
                 f"{_f(row.mm_rmse_y, 7)} {_improvement(row.dr_rmse_y, row.improvement_y_pct, 7)} |")
         theirs = (f"{'':>6}{_f(paper.dr_x, 7)} {_f(paper.mm_x, 7)} {_f(paper.dr_y, 7)} "
@@ -56,9 +57,10 @@ def table_localizers(summary: pd.DataFrame, localizers: Sequence[str]) -> str:
         ("mm" if n == "arc_length" else n, n) for n in localizers]
     columns = [(m, _WIDTH.get(m.name, 6)) for m in METRICS if m.headline]
     width = sum(w + 1 for _, w in columns)
-    head1 = f"{'':>2} {'':<24}" + "".join(f"|{label[:width - 1]:^{width}}"
+    n = _name_width(summary)
+    head1 = f"{'':>2} {'':<{n}}" + "".join(f"|{label[:width - 1]:^{width}}"
                                          for _, label in groups) + f"|{'paper':^31}"
-    head2 = f"{'id':>2} {'scenario':<24}" + "".join(
+    head2 = f"{'id':>2} {'scenario':<{n}}" + "".join(
         "|" + "".join(f"{m.short:>{w}} " for m, w in columns) for _ in groups) + (
         f"|{'DR X':>7} {'MM X':>7} {'DR Y':>7} {'MM Y':>7} ")
     lines = ["RMSE [m] over the GPS outage, per localizer (X/Y east/north, along/cross-track); "
@@ -66,7 +68,7 @@ def table_localizers(summary: pd.DataFrame, localizers: Sequence[str]) -> str:
     for row in summary.itertuples(index=False):
         pid = getattr(row, "paper_id", None)
         paper = PAPER_TABLE_II.get(int(pid)) if pid is not None and not _nan(pid) else None
-        cells = f"{str(int(pid)) if paper else '-':>2} {row.scenario:<24}"
+        cells = f"{str(int(pid)) if paper else '-':>2} {row.scenario:<{n}}"
         get = row._asdict().get
         for prefix, _ in groups:
             cells += "|" + "".join(f"{_f(get(f'{prefix}_{m.name}'), w, 2)} " for m, w in columns)
@@ -79,17 +81,24 @@ def table_localizers(summary: pd.DataFrame, localizers: Sequence[str]) -> str:
 def table_traffic(summary: pd.DataFrame) -> str:
     """The drive in traffic, per scenario: time stopped and stops inside the outage, and the
     vehicles in the net (max, mean); scenarios without traffic show 0 stops and no vehicles."""
-    head = (f"{'scenario':<28}|{'stopped s':>10} {'stops':>6} |{'vehicles max':>13} "
+    n = _name_width(summary) + 4
+    head = (f"{'scenario':<{n}}|{'stopped s':>10} {'stops':>6} |{'vehicles max':>13} "
             f"{'mean':>6}")
     lines = ["The drive over the GPS outage (stopped: v < 0.1 m/s)", head, "-" * len(head)]
     for row in summary.itertuples(index=False):
         get = row._asdict().get
         vmax, vmean = get("traffic_vehicles_max"), get("traffic_vehicles_mean")
-        lines.append(f"{row.scenario:<28}|{_f(get('stopped_s'), 10, 2)} "
+        lines.append(f"{row.scenario:<{n}}|{_f(get('stopped_s'), 10, 2)} "
                      f"{int(get('stops') or 0):>6d} |"
                      f"{'-' if _nan(vmax) or vmax is None else int(vmax):>13} "
                      f"{'-' if _nan(vmean) or vmean is None else int(vmean):>6}")
     return "\n".join(lines)
+
+
+def _name_width(summary: pd.DataFrame) -> int:
+    """The scenario column's width: 24, or the longest name."""
+    names = [str(v) for v in summary["scenario"]] if "scenario" in summary else []
+    return max([24] + [len(v) for v in names])
 
 
 def _nan(v: object) -> bool:
