@@ -38,7 +38,7 @@ def field_rows(profile: str, scenarios: list[str] | None, scenarios_dir: Any,
     from sim.scenario.field_units import unit_of
     from sim.scenario.overrides import lookup
     from sim.scenario.sensor_profile import optional_defaults, profile_path
-    from sim.sweep.grid import ALIASES, SCENARIO_PREFIX, SweepInputs, namespace
+    from sim.sweep.grid import ALIASES, SCENARIO_PREFIX, SweepInputs, namespace, scenario_defaults
 
     inputs = SweepInputs.load(profile_path(profile, scenarios_dir),
                               scenario_mod.resolve(scenarios, scenarios_dir))
@@ -48,7 +48,13 @@ def field_rows(profile: str, scenarios: list[str] | None, scenarios_dir: Any,
         target = ALIASES.get(name, name)
         if target.startswith(SCENARIO_PREFIX):
             key = target[len(SCENARIO_PREFIX):]
-            values = [v for found, v in (lookup(d, key) for d in inputs.scenario_data) if found]
+            values = []
+            for scenario, data in zip(inputs.scenarios, inputs.scenario_data, strict=True):
+                found, value = lookup(data, key)
+                if not found:  # a value the file leaves to its geometry or the defaults
+                    found, value = key in (d := scenario_defaults(scenario)), d.get(key)
+                if found:
+                    values.append(value)
             where = "scenario"
         else:
             found, value = lookup(inputs.profile_data, target)

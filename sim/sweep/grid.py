@@ -165,7 +165,9 @@ def scenario_defaults(scenario: Scenario) -> dict[str, Any]:
 
 def namespace(inputs: SweepInputs, numeric_only: bool) -> list[str]:
     """Every field name a user may write: aliases, profile paths, ``scenario.`` paths."""
-    names = list(ALIASES)
+    in_traffic = any(s.traffic is not None for s in inputs.scenarios)
+    names = [a for a, target in ALIASES.items()  # traffic fields only where there is traffic
+             if in_traffic or not target.startswith(f"{SCENARIO_PREFIX}traffic.")]
     profile = {**optional_defaults(), **dict(dotted_leaves(inputs.profile_data))}
     names += [k for k, v in profile.items() if _is_number(v) or not numeric_only]
     seen: set[str] = set()
