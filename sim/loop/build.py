@@ -88,11 +88,34 @@ def route_chain(scenario: Scenario, cache_dir: Path | None
 
 def step_budget(scenario: Scenario, speed_profile: SpeedProfile, step_s: float) -> int:
     """An upper bound on the steps the run may take [-]: twice the profile's travel time plus
-    60 s, so a stuck ego fails instead of hanging."""
+    60 s plus the stops, so a stuck ego fails instead of hanging."""
     p = np.linspace(scenario.depart_pos_m, scenario.run_end_m, 2000)
     v = np.maximum(np.interp(p, speed_profile.position_m, speed_profile.speed_mps), 0.5)
     travel_s = float(np.sum(np.diff(p) / v[1:]))
-    return int((2.0 * travel_s + 60.0) / step_s)
+    standing_s = sum(stop.duration_s for stop in scenario.stops)
+    return int((2.0 * travel_s + 60.0 + standing_s) / step_s)
+
+
+def sumo_stops(scenario: Scenario, chain: LaneChain, speed_profile: SpeedProfile,
+               max_decel_mps2: float) -> tuple[tuple[str, int, float, float], ...]:
+    """The scenario's ``[[stop]]`` as SUMO stops: (edge, lane index, lane position [m],
+    duration [s]). A stop on a junction lane, or closer to the departure than the ego can brake,
+    is a :class:`ConfigError` naming the field."""
+    out = []
+    for i, stop in enumerate(scenario.stops):
+        field = f"stop[{i}].at_m"
+        k, pos = chain.lane_at(stop.at_m)
+        lane_id = chain.lane_ids[k]
+        if lane_id.startswith(":"):
+            raise ConfigError(scenario.path, field, f"{stop.at_m:g} m lies on the junction "
+                              f"lane {lane_id}: SUMO stops on normal lanes only")
+        v0 = speed_profile.at(scenario.depart_pos_m)
+        if stop.at_m - scenario.depart_pos_m < v0 * v0 / (2.0 * max_decel_mps2):
+            raise ConfigError(scenario.path, field, f"{stop.at_m:g} m is closer to the "
+                              f"departure than the ego can brake from {v0:.1f} m/s")
+        edge, _, index = lane_id.rpartition("_")
+        out.append((edge, int(index), pos, stop.duration_s))
+    return tuple(out)
 
 
 def build_world(scenario: Scenario, profile: SensorProfile, net_file: Path, chain: LaneChain,
@@ -126,14 +149,16 @@ def build_run(scenario: Scenario, profile: SensorProfile, seed: int, cache_dir: 
     # children by index: adding a stream at the end leaves the others unchanged
     rng_driver, rng_gps, *rng_can, rng_map, rng_faults = (
         np.random.default_rng(s) for s in seq.spawn(8))
-    bus = CanBus([profile.can[name] for name in CAN_SIGNALS], dt, rng_can)
+    bus = CanBus([profile.can[name] for name in CAN_SIGNALS], dt, rng_can,
+                 [name == "vehicle_speed" for name in CAN_SIGNALS])
     bus_code = np.array([SIGNAL_CODES[signal] for signal, _ in CAN_SIGNALS.values()])
     map_lonlat = localizer_map(net_file, chain, profile.map_error, rng_map)
     located = [make_localizer(n, map_lonlat[:, 1], map_lonlat[:, 0], profile.localizer)
                for n in names]
     driver = SumoDriver(net_file, edges, scenario.lane, scenario.depart_pos_m,
                         speed_profile.at(scenario.depart_pos_m), dt, vehicle.length_m,
-                        vehicle.max_accel_mps2, vehicle.max_decel_mps2)
+                        vehicle.max_accel_mps2, vehicle.max_decel_mps2,
+                        sumo_stops(scenario, chain, speed_profile, vehicle.max_decel_mps2))
     t0 = time.perf_counter()
     world = build_world(scenario, profile, net_file, chain, speed_profile, rng_driver)
     plan_s = time.perf_counter() - t0

@@ -27,10 +27,18 @@ class LaneChain:
     xy: np.ndarray                   # (n, 2) [m] centerline polyline, net (projected) frame
     lonlat: np.ndarray               # (n, 2) [deg] the same polyline in WGS84 lon/lat
     proj_parameter: str              # the net's PROJ string
+    lane_width_m: tuple[float, ...] = ()  # [m] each lane's width (the net's), same order
 
     @property
     def length_m(self) -> float:
         return float(np.sum(np.hypot(*np.diff(self.xy, axis=0).T)))
+
+    def lane_at(self, route_pos_m: float) -> tuple[int, float]:
+        """The index of the lane holding route position ``route_pos_m`` [m] and the position
+        along that lane [m] (a position on a lane boundary belongs to the lane it begins)."""
+        i = int(np.searchsorted(self.lane_start_m, route_pos_m, side="right")) - 1
+        i = min(max(i, 0), len(self.lane_ids) - 1)
+        return i, route_pos_m - self.lane_start_m[i]
 
 
 @lru_cache(maxsize=16)
@@ -122,7 +130,8 @@ def build_lane_chain(net_file: Path, edges: tuple[str, ...], lane: int,
     proj = net_projection(net_file, origin, source)
     lon, lat = net_to_lonlat(proj)(xy[:, 0], xy[:, 1])
     lonlat = np.column_stack([np.asarray(lon, dtype=float), np.asarray(lat, dtype=float)])
-    return LaneChain(tuple(ln.getID() for ln in lanes), tuple(starts), xy, lonlat, proj)
+    return LaneChain(tuple(ln.getID() for ln in lanes), tuple(starts), xy, lonlat, proj,
+                     tuple(float(ln.getWidth()) for ln in lanes))
 
 
 def origin_projection(lat_deg: float, lon_deg: float) -> str:

@@ -44,6 +44,18 @@ class Geometry:
                                  self.type_file, self.osm_file) if p is not None)
 
 
+MAX_STOP_S = 3600.0  # [s] a longer stand-still is not a drive
+
+
+@dataclass(frozen=True)
+class Stop:
+    """A stand-still of the ego (``[[stop]]`` of a maneuver file): it brakes to a halt with its
+    front bumper at route position ``at_m`` [m], stands ``duration_s`` [s], and goes on."""
+
+    at_m: float
+    duration_s: float
+
+
 @dataclass(frozen=True)
 class Scenario:
     """One maneuver on one geometry, as in the paper's Table I."""
@@ -63,6 +75,7 @@ class Scenario:
     maneuver_end_m: float         # [m]
     outage_start_m: float         # [m] GPS lost from here on
     run_end_m: float              # [m] the run stops here
+    stops: tuple[Stop, ...] = ()  # where the ego stands still on its way, in route order
 
 
 def default_scenarios_root() -> Path:
@@ -142,6 +155,7 @@ def load_scenario(path: Path, geometry: Geometry | None = None,
     run = top.table("run")
     run_end = run.number("end_m", above=0.0, unit="m")
     run.finish()
+    stops = read_stops(top, path, depart, run_end)
     top.finish()
 
     if m_end < m_start:
@@ -159,8 +173,30 @@ def load_scenario(path: Path, geometry: Geometry | None = None,
         description=description, route_edges=edges, route_from=route_from,
         route_to=route_to, lane=lane, depart_pos_m=depart,
         speed_profile=profile, maneuver_start_m=m_start, maneuver_end_m=m_end,
-        outage_start_m=outage_start, run_end_m=run_end,
+        outage_start_m=outage_start, run_end_m=run_end, stops=stops,
     )
+
+
+def read_stops(top: Table, path: Path, depart_m: float, run_end_m: float) -> tuple[Stop, ...]:
+    """``[[stop]]`` (optional): ``at_m`` [m] strictly between the departure and ``run.end_m``,
+    ``duration_s`` (0, 3600] [s], in increasing route order."""
+    if not top.has("stop"):
+        return ()
+    raw = top.take(["stop"])["stop"]
+    if not isinstance(raw, list) or not raw:
+        raise ConfigError(path, "stop", "must be an array of tables: [[stop]] at_m = ..., "
+                          "duration_s = ...")
+    stops: list[Stop] = []
+    for i, entry in enumerate(raw):
+        table = Table(entry, path, f"stop[{i}]")
+        at = table.number("at_m", above=depart_m, below=run_end_m, unit="m")
+        duration = table.number("duration_s", above=0.0, maximum=MAX_STOP_S, unit="s")
+        table.finish()
+        if stops and at <= stops[-1].at_m:
+            raise table.error("at_m", f"stops must be in increasing route order (after "
+                              f"{stops[-1].at_m:g} m), got {at:g} m")
+        stops.append(Stop(at, duration))
+    return tuple(stops)
 
 
 def discover(root: Path | None = None) -> dict[str, Path]:

@@ -1,7 +1,10 @@
 """Synthetic CAN signals as a real log carries them: each signal at its own rate, in its CAN unit,
 with bias, scale-factor error, white noise, quantization (LSB), latency and dropouts.
 
-Per signal: measured = round_to_lsb((1 + scale_error) * true + bias + noise). A frame sampled at
+Per signal: measured = round_to_lsb((1 + scale_error) * true + bias + noise), except that a
+signal marked ``zero_at_rest`` (the wheel speed: no pulses, no speed) reads exactly 0 where its
+true value is 0 — its errors are those of timing pulses, and a standing wheel gives none (the
+draws are taken all the same, so the stream does not shift). A frame sampled at
 step k carries the timestamp of step k + latency steps (its reception time, as a logger stamps
 it) and is delivered to the localizer then; a dropped frame is never delivered.
 """
@@ -34,8 +37,11 @@ class CanBus:
     """
 
     def __init__(self, models: Sequence[CanSignalModel], step_s: float,
-                 rngs: Sequence[np.random.Generator]) -> None:
+                 rngs: Sequence[np.random.Generator],
+                 zero_at_rest: Sequence[bool] = ()) -> None:
         self.models = tuple(models)
+        # columns whose true 0 is sent as 0 (no bias, no noise)
+        self._rest = [j for j, z in enumerate(zero_at_rest) if z]
         if len(rngs) != len(self.models):
             raise ValueError("one generator per CAN signal")
         self.period_steps = [whole_steps(1.0 / m.rate_hz, step_s, f"{m.name} period")
@@ -64,6 +70,10 @@ class CanBus:
             noise[first::period, j] = stream.take((n - first + period - 1) // period)
         value = self._gain * true_values
         value += noise
+        for j in self._rest:
+            at_rest = true_values[:, j] == 0.0
+            if at_rest.any():
+                value[at_rest & ~np.isnan(noise[:, j]), j] = 0.0
         if self._quantized:
             code = np.rint(value / self._lsb)
             code *= self._lsb

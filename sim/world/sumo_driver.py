@@ -23,6 +23,9 @@ EGO = "ego"
 # Speed mode 6 = respect max acceleration and deceleration only: SUMO's own junction, turn-speed
 # and right-of-way braking would override the scenario's speed profile (sumo-notes).
 SPEED_MODE_PROFILE = 6
+# With stops: 7 = also regard the safe speed, which brakes for a stop ahead (setStop); the
+# profile's speed is otherwise forced as with 6 (same speeds measured on four_way/left_turn).
+SPEED_MODE_STOPS = 7
 LANE_CHANGE_MODE_NONE = 0  # no lane change at all: the lane chain is fixed
 
 _running_here = False  # libsumo holds one simulation per process
@@ -49,8 +52,12 @@ class SumoDriver:
 
     def __init__(self, net_file: Path, edges: tuple[str, ...], lane: int, depart_pos_m: float,
                  depart_speed_mps: float, step_s: float, length_m: float,
-                 max_accel_mps2: float, max_decel_mps2: float) -> None:
+                 max_accel_mps2: float, max_decel_mps2: float,
+                 stops: tuple[tuple[str, int, float, float], ...] = ()) -> None:
+        """``stops``: (edge, lane index, position on the lane [m], duration [s]) where the ego
+        halts with its front bumper, in route order (SUMO's ``vehicle.setStop``)."""
         self.net_file = Path(net_file)
+        self.stops = tuple(stops)
         self.depart_pos_m = depart_pos_m
         self.step_s = step_s
         self._tmp = tempfile.TemporaryDirectory(prefix="arcloc-")
@@ -99,7 +106,14 @@ class SumoDriver:
             reason = self._close_and_read_error() or "departLane/departPos invalid for the route?"
             raise ScenarioRunError(f"SUMO did not insert the ego on its first step: {reason}")
         libsumo.vehicle.setLaneChangeMode(EGO, LANE_CHANGE_MODE_NONE)
-        libsumo.vehicle.setSpeedMode(EGO, SPEED_MODE_PROFILE)
+        libsumo.vehicle.setSpeedMode(EGO, SPEED_MODE_STOPS if self.stops else SPEED_MODE_PROFILE)
+        for edge, lane, pos, duration in self.stops:
+            try:
+                libsumo.vehicle.setStop(EGO, edge, pos=pos, laneIndex=lane, duration=duration)
+            except libsumo.TraCIException as exc:
+                self._close_and_read_error()
+                raise ScenarioRunError(f"SUMO refused the stop at {pos:g} m on lane "
+                                       f"{edge}_{lane}: {exc}") from None
 
     def set_target_speed(self, speed_mps: float) -> bool:
         """Command the ego's speed [m/s]; SUMO reaches it within the vType's accel limits.
