@@ -127,6 +127,16 @@ class LocalizerConfig:
     correction_rate: float = _field(0.5, "-", above=0.0, maximum=10.0)
     """A correction is applied gradually, at most this × the distance travelled per batch
     (≤ 1 keeps the matched point moving forward, without jumps) [-]."""
+    zupt: bool = _field(True)
+    """Zero-velocity update (:mod:`localizer.zero_velocity`): while the wheel speed reads 0 the
+    heading is held and the gyro's mean is taken for its bias, subtracted from then on (gyro
+    heading source only). Changes nothing on a drive without a stand-still [-]."""
+    zupt_settle_s: float = _field(1.0, "s", minimum=0.0, maximum=60.0)
+    """The wheel speed must read 0 this long before the car counts as standing (it may still
+    creep below the wheel sensor's floor, or rock on its springs) [s]."""
+    zupt_min_standstill_s: float = _field(2.0, "s", minimum=0.0, maximum=3600.0)
+    """Shortest stand-still (after the settle time) whose mean gyro reading replaces the bias
+    estimate [s]."""
 
     def __post_init__(self) -> None:
         validate_config(self)

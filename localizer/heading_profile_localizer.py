@@ -93,6 +93,8 @@ class HeadingProfileEstimator:
         self._config = config
         # The speed-scale calibration reads the odometer of the GNSS phase.
         self.uses_odometer = config.calibrate_speed_scale
+        # Its dead reckoning holds the heading while standing and learns the gyro bias there.
+        self.zero_velocity_update = config.zupt
         self.paper = ArcLengthEstimator(config)
         self.matcher = None
         self._rate = config.correction_rate
@@ -108,6 +110,8 @@ class HeadingProfileEstimator:
         self.speed_calibration: tuple[float, float, float] | None = None  # (ε, σ, length m)
         self.filter: AlongTrackFilter | None = None
         self._started = False
+        # accepted turn fixes' (time [s], heading offset c [rad], bias b [rad/s]), in order
+        self._heading_fixes: list[tuple[float, float, float]] = []
 
     @property
     def end_of_map(self) -> bool:
@@ -120,6 +124,19 @@ class HeadingProfileEstimator:
         point = self.paper.start(outage)
         self.matcher = self.paper.matcher
         return point
+
+    def heading_offset_at(self, t: np.ndarray) -> np.ndarray:
+        """The dead-reckoning heading's error at times ``t`` [s] as the last turn fix before
+        each found it [rad]: c + b (t - t_fix) (0 before the first fix). The DR heading minus
+        this is the localizer's heading estimate."""
+        t = np.asarray(t, float)
+        fixes = self._heading_fixes
+        if not fixes:
+            return np.zeros(t.shape)
+        t_fix, c, b = (np.array(col) for col in zip(*fixes, strict=True))
+        i = np.searchsorted(t_fix, t, side="right") - 1
+        j = np.maximum(i, 0)
+        return np.where(i >= 0, c[j] + b[j] * (t - t_fix[j]), 0.0)
 
     def lookahead(self, s_m: float) -> tuple[float, float]:
         """The matched point advanced along the lane by ``s_m`` [m], without moving it."""
@@ -314,6 +331,7 @@ class HeadingProfileEstimator:
             return
         shift, c, b = result
         self.fixes.append(TurnFix(turn, shift, std, c, b, True, d))
+        self._heading_fixes.append((t, c, b))
         # The shift is the error at the bend's centroid s_c (|θ'|-weighted), a distance Δ behind
         # the current s: z = s - Δ(ε) + noise, so H = [1, ∂(s - Δ)/∂ε] = [1, Δ / (1 + ε)].
         _s_grid, _heading, slope_table = self.heading_profile.arrays()

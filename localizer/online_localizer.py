@@ -127,6 +127,7 @@ class OnlineLocalizer:
         self.initial_heading_source = ""
         self.outage_detected_t = _NAN
         self.dead_reckoner: DeadReckoner | None = None
+        self._keep_headings = False
 
     def __getattr__(self, name: str) -> object:
         # Only for names the localizer does not have: the estimator's own attributes.
@@ -256,6 +257,32 @@ class OnlineLocalizer:
         """Valid fixes ignored before the outage: not finite, or not newer than the last."""
         return self.gnss.ignored_fix_count
 
+    def keep_headings(self) -> None:
+        """From the outage on, keep the heading estimate after every CAN frame fed (for
+        :meth:`take_headings`): the localizer's dead-reckoning heading ψ [rad] (unwrapped, CCW
+        from east; with the zero-velocity update where the estimator uses it)."""
+        self._keep_headings = True
+        if self.outage_phase is not None and self.outage_phase.heading_log is None:
+            self.outage_phase.heading_log = []
+
+    def heading_offset_at(self, t: np.ndarray) -> np.ndarray:
+        """The error of the dead-reckoning heading at times ``t`` [s] as the estimator found it
+        (e.g. the heading-profile matcher's turn fixes) [rad]; zeros for an estimator that
+        estimates none. The heading estimate is the DR heading minus this."""
+        of = getattr(self.estimator, "heading_offset_at", None)
+        return of(t) if of is not None else np.zeros(np.shape(t))
+
+    def take_headings(self) -> np.ndarray:
+        """The headings [rad] kept since the last call, one per CAN frame that reached the
+        outage phase, in arrival order (the last ones of the frames fed: those before the
+        outage have none); empty if none."""
+        log = self.outage_phase.heading_log if self.outage_phase is not None else None
+        if not log:
+            return np.empty(0)
+        out = np.concatenate([np.atleast_1d(np.asarray(h, float)) for h in log])
+        log.clear()
+        return out
+
     def estimate(self) -> Estimate:
         """Snapshot of the current state, with the matched estimate in lat/lon (a PROJ
         conversion: not meant for every frame)."""
@@ -296,6 +323,8 @@ class OnlineLocalizer:
         self.dead_reckoner = outage.dead_reckoner
         self._active = outage
         outage.replay(start.replay)
+        if self._keep_headings:  # the replayed frames are the detection delay's: not kept
+            outage.heading_log = []
         return outage
 
     # ------------------------------------------------------------------ blocks with GPS

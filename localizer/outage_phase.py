@@ -40,6 +40,7 @@ from localizer.frame_arrays import (
 from localizer.frame_block import AcceptedBlock, accept_block, apply_block, codes_are_valid
 from localizer.outage_start import OutageStart
 from localizer.signals import SIGNAL_CODES
+from localizer.zero_velocity import ZuptDeadReckoner
 
 _INF = math.inf
 
@@ -59,7 +60,7 @@ class OutagePhase:
     """
 
     def __init__(self, start: OutageStart, estimator: Estimator, config: LocalizerConfig) -> None:
-        dr = DeadReckoner(
+        pose = dict(
             wheelbase_m=config.wheelbase_m,
             steering_ratio=config.steering_ratio,
             heading_source=config.heading_source,
@@ -68,6 +69,12 @@ class OutagePhase:
             psi=start.heading_rad,
             t0=start.t,
         )
+        # An estimator that asks for the zero-velocity update gets a dead reckoner with it.
+        zupt = getattr(estimator, "zero_velocity_update", False)
+        dr = (ZuptDeadReckoner(settle_s=config.zupt_settle_s,
+                               min_standstill_s=config.zupt_min_standstill_s, **pose)
+              if zupt else DeadReckoner(**pose))
+        self._zupt = zupt
         for name, value in start.held:
             dr.feed(start.t, name, value)
         x1, y1 = estimator.start(start)
@@ -95,6 +102,9 @@ class OutagePhase:
         self.batch_d0 = 0.0
         self.samples = 0
         self.fixes_after_outage_count = 0
+        # DR heading [rad] after each frame fed, arrays or single values in order, when kept
+        # (:meth:`OnlineLocalizer.keep_headings`); None: not kept
+        self.heading_log: list[np.ndarray | float] | None = None
 
     def replay(self, frames: tuple[tuple[float, str, float], ...]) -> None:
         """Feed the frames received between the last fix and the detection, (t [s], signal,
@@ -115,6 +125,13 @@ class OutagePhase:
 
     def feed_can(self, t: float, signal: str, value: float) -> None:
         """One CAN frame: time [s], signal name, value in CAN units."""
+        try:
+            self._feed_can(t, signal, value)
+        finally:
+            if self.heading_log is not None:
+                self.heading_log.append(self.dead_reckoner.psi)
+
+    def _feed_can(self, t: float, signal: str, value: float) -> None:
         dr = self.dead_reckoner
         t_before = self.t
         if not dr.feed(t, signal, value):
@@ -175,6 +192,7 @@ class OutagePhase:
         if (
             self.along_map
             or not codes_are_valid(code)
+            or (self._zupt and dr.engaged(code, value))
             or not (self.t == dr.t and self.dr_x == dr.x and self.dr_y == dr.y)
         ):
             return feed_one_by_one(self.feed_can, self.row, t, code, value, outputs)
@@ -186,9 +204,13 @@ class OutagePhase:
             if accepted.block is None:  # nothing accepted: nothing moves
                 dr.out_of_order_count += accepted.out_of_order
                 dr.invalid_count += accepted.invalid
+                if self.heading_log is not None:
+                    self.heading_log.append(np.full(len(t), dr.psi))
                 return _unchanged(self.row(), len(t)) if outputs else None
             t_before = dr.t
             apply_block(dr, accepted.block, accepted.out_of_order, accepted.invalid)
+            if self.heading_log is not None:
+                self.heading_log.append(_per_frame(accepted, accepted.block.psi))
             self.t = dr.t
             self.dr_x = dr.x
             self.dr_y = dr.y
@@ -317,6 +339,14 @@ class OutagePhase:
         self.mm_y = float(mm_y[-1])
         self.end_of_map = bool(past_states[-1])
         return mm_x, mm_y, past_states
+
+
+def _per_frame(accepted: AcceptedBlock, states: np.ndarray) -> np.ndarray:
+    """A DR quantity after each frame of a block from its value at each state (entry 0 before
+    the block): a frame that is not accepted leaves it as it was."""
+    if accepted.mask is None:
+        return states[1:]
+    return states[np.add.accumulate(accepted.mask, dtype=np.intp)]
 
 
 def _unchanged(row: tuple, n: int) -> FrameEstimates:

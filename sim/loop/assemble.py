@@ -13,6 +13,7 @@ from sim.errors import ScenarioRunError, display_path
 from sim.loop.blocks import LoopOutput
 from sim.loop.build import RunSetup
 from sim.loop.trace import Trace
+from sim.outputs.lane_departure import lane_keeping_metrics
 from sim.outputs.metrics import outage_metrics
 from sim.scenario.lane_map import net_to_lonlat
 
@@ -84,6 +85,11 @@ def run_metrics(setup: RunSetup, trace: Trace) -> dict[str, float]:
         trace.t, trace.truth_x, trace.truth_y,
     )
     metrics["outage_length_m"] = float(trace.route_pos[-1] - setup.scenario.outage_start_m)
+    chain = setup.lane_chain
+    metrics.update(lane_keeping_metrics(
+        chain.xy, chain.lane_start_m, chain.lane_width_m, setup.profile.world.vehicle_width_m,
+        trace.t[sel], trace.truth_net_x[sel], trace.truth_net_y[sel],
+        float(trace.t[sel][0]) if sel.any() else 0.0))
     require_finite_errors(metrics, setup.scenario.path)
     return metrics
 

@@ -1,6 +1,8 @@
 """The closed loop itself: SUMO is stepped one step at a time; the truth, the sensors and the
 localizers process blocks of steps with numpy, in step order and causally (a block's frames only
-depend on its own and earlier steps), and nothing flows back into SUMO."""
+depend on its own and earlier steps), and nothing flows back into SUMO. With
+``driver_uses_estimate`` the estimates flow back into the driver
+(:mod:`sim.loop.estimate_steering`), in blocks no longer than the control delay."""
 
 from __future__ import annotations
 
@@ -51,6 +53,8 @@ def run_loop(setup: RunSetup, block_steps: int, record_frames: bool) -> LoopOutp
     ``block_steps`` steps at a time to :func:`process_block`."""
     out = LoopOutput(frames=[] if record_frames else None)
     driver, run_end, budget = setup.driver, setup.scenario.run_end_m, setup.budget
+    if setup.steering is not None:  # each block steers on poses estimated before it
+        block_steps = min(block_steps, setup.steering.delay_steps)
     try:
         driver.start()
     except ScenarioRunError as exc:
@@ -94,7 +98,11 @@ def process_block(setup: RunSetup, k: int, speed: np.ndarray, route_pos: np.ndar
     dt = setup.profile.step_s
     n = len(route_pos)
     steps = np.arange(k, k + n)
-    tr, motion = setup.world.block(speed)
+    steering = setup.steering
+    if steering is None:
+        tr, motion = setup.world.block(speed)
+    else:
+        tr, motion = setup.world.block(speed, steering.believed(k, n))
     true_values = setup.sensors.values(motion)
     f_steps, f_signal, f_value = setup.bus.block(k, true_values)
     f_code = f_signal if setup.bus_code is None else setup.bus_code[f_signal]
@@ -111,6 +119,8 @@ def process_block(setup: RunSetup, k: int, speed: np.ndarray, route_pos: np.ndar
                                gps.t[valid]))
     estimates = setup.feed.block(steps, delivered, f_t, f_code, f_value, gps.steps, gps.t,
                                  gps.lat, gps.lon, gps.valid)
+    if steering is not None:
+        steering.record(k, delivered, estimates[setup.localizers.index(steering.localizer)])
     est_t, dr_x, dr_y, mm_x, mm_y, end_of_map = estimates[0]
     out.log.add(t=steps * dt, route_pos=route_pos, truth_net_x=tr.x, truth_net_y=tr.y,
                 truth_psi=tr.psi, speed=speed[:n], front_wheel_angle=tr.delta,

@@ -4,6 +4,8 @@ SUMO driver. Every random stream of the run is derived here from (scenario, prof
 
 from __future__ import annotations
 
+import dataclasses
+import math
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -14,6 +16,7 @@ from localizer import OnlineLocalizer
 from localizer.registry import LOCALIZERS, make_localizer
 from localizer.signals import SIGNAL_CODES
 from sim.errors import ConfigError
+from sim.loop.estimate_steering import EstimateSteering
 from sim.loop.frame_feed import LocalizerFeed
 from sim.scenario.lane_map import LaneChain, build_lane_chain, route_edges
 from sim.scenario.loading import Scenario
@@ -60,6 +63,7 @@ class RunSetup:
     command_every: int                  # [-] steps between speed commands
     plan_s: float                       # [s] wall time of setting up the truth (the driver's
     #                                     path, or the dynamic world's target and road)
+    steering: EstimateSteering | None = None  # the driver steers on an estimate in the outage
 
 
 def localizer_names(requested: tuple[str, ...]) -> tuple[str, ...]:
@@ -127,9 +131,13 @@ def build_world(scenario: Scenario, profile: SensorProfile, net_file: Path, chai
     rear_axle = vehicle.front_bumper_to_rear_axle_m
     start = scenario.depart_pos_m - rear_axle  # [m] route position of the rear axle
     if profile.world.dynamic:  # the driver steers the car in the time domain, in the loop
-        return DynamicWorld(pursued_path(chain.xy, profile.driver, rng_driver), EXTENSION_M,
-                            start, profile.world.dynamics, PursuitDriver.like(profile.driver),
-                            dt, route_road(net_file, chain.lane_ids))
+        world = DynamicWorld(pursued_path(chain.xy, profile.driver, rng_driver), EXTENSION_M,
+                             start, profile.world.dynamics, PursuitDriver.like(profile.driver),
+                             dt, route_road(net_file, chain.lane_ids))
+        if profile.world.driver_uses_estimate:  # on its estimate it keeps to the centerline
+            world.steer_estimate_along(pursued_path(
+                chain.xy, dataclasses.replace(profile.driver, wander_std_m=0.0), rng_driver))
+        return world
     # The driver's path depends on the map and the planned speeds, not on SUMO: driven once,
     # before the loop.
     plan = drive_path(chain.xy, start, scenario.run_end_m - scenario.depart_pos_m + PLAN_MARGIN_M,
@@ -140,7 +148,9 @@ def build_world(scenario: Scenario, profile: SensorProfile, net_file: Path, chai
 def build_run(scenario: Scenario, profile: SensorProfile, seed: int, cache_dir: Path | None,
               localizers: tuple[str, ...]) -> RunSetup:
     """Set up one run (SUMO not started yet); ``localizers`` as for :func:`localizer_names`."""
-    names = localizer_names(localizers)
+    world_model = profile.world
+    steers = world_model.driver_estimate if world_model.driver_uses_estimate else "dr"
+    names = localizer_names((*localizers, *(() if steers == "dr" else (steers,))))
     net_file, edges, chain = route_chain(scenario, cache_dir)
     dt = profile.step_s
     vehicle = profile.vehicle
@@ -165,10 +175,16 @@ def build_run(scenario: Scenario, profile: SensorProfile, seed: int, cache_dir: 
     rng_gyro, rng_wheel = (np.random.default_rng(s) for s in seq.spawn(2))  # children 8, 9
     sensors = BodySensors(profile.sensor_physics, profile.world.dynamics, vehicle.steering_ratio,
                           dt, rng_gyro, rng_wheel)
+    budget = step_budget(scenario, speed_profile, dt)
+    steering = None
+    if world_model.driver_uses_estimate:
+        delay = max(1, math.ceil(world_model.control_delay_s / dt - 1e-9))  # [steps]
+        steering = EstimateSteering(located[names.index(steers) if steers != "dr" else 0],
+                                    steers == "dr", delay, chain.proj_parameter, budget + 1)
     return RunSetup(
         scenario, profile, chain, speed_profile, located, names, LocalizerFeed(located), bus,
         None if bus_code.tolist() == list(range(len(bus_code))) else bus_code,
         CanFaultInjector(profile.can_faults, rng_faults) if profile.can_faults.active else None,
         GpsReceiver(profile.gps, chain.proj_parameter, dt, rng_gps, scenario.outage_start_m),
-        world, sensors, driver, step_budget(scenario, speed_profile, dt),
-        max(1, round(SPEED_COMMAND_PERIOD_S / dt)), plan_s)
+        world, sensors, driver, budget, max(1, round(SPEED_COMMAND_PERIOD_S / dt)), plan_s,
+        steering)

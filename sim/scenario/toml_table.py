@@ -119,6 +119,12 @@ class Table:
             raise self.error(key, f"must be one of {', '.join(choices)}; got {value!r}")
         return value
 
+    def boolean(self, key: str, default: Any = _MISSING) -> bool:
+        value = self._get(key, default)
+        if not isinstance(value, bool):
+            raise self.error(key, f"must be true or false, got {_describe(value)}")
+        return value
+
     def string_list(self, key: str, default: Any = _MISSING, *, min_length: int = 0) -> list[str]:
         value = self._get(key, default)
         if not isinstance(value, list) or not all(isinstance(v, str) for v in value):

@@ -26,6 +26,11 @@ from sim.sensors.wheel_speed import METHODS, WheelSpeedModel
 from sim.world.single_track import SingleTrackParams
 
 VEHICLE_MODELS = ("kinematic", "dynamic")
+# Whose estimate steers the car with ``driver_uses_estimate``: plain dead reckoning, or a
+# localizer of localizer.registry.LOCALIZERS (kept in step with it by a unit test)
+DRIVER_ESTIMATES = ("dr", "arc_length", "heading_profile", "projection")
+CONTROL_DELAY_S = 0.2  # [s] assumed: localization output to steering command of an automated car
+VEHICLE_WIDTH_M = 1.8  # [m] mid-size sedan body without mirrors (assumed, ~1.80-1.85 m)
 MIN_SLIP_STIFFNESS = 5.0  # [-] below this a "stiffness" would slip tens of % under braking
 
 
@@ -33,6 +38,10 @@ MIN_SLIP_STIFFNESS = 5.0  # [-] below this a "stiffness" would slip tens of % un
 class WorldModel:
     vehicle_model: str           # "kinematic" or "dynamic"
     dynamics: SingleTrackParams  # the car of the dynamic world (axle forces for wheel slip too)
+    driver_uses_estimate: bool = False  # in the outage the driver steers on an estimate
+    driver_estimate: str = "dr"  # whose: one of DRIVER_ESTIMATES
+    control_delay_s: float = CONTROL_DELAY_S  # [s] the estimate of step k - delay steers step k
+    vehicle_width_m: float = VEHICLE_WIDTH_M  # [m] for the lane-departure metric
 
     @property
     def dynamic(self) -> bool:
@@ -94,7 +103,10 @@ WHEEL_DEFAULTS: dict[str, Any] = {
 
 def world_defaults() -> dict[str, Any]:
     """Every optional field of this module a profile may leave out, dotted, and its default."""
-    out: dict[str, Any] = {"world.vehicle_model": "kinematic"}
+    out: dict[str, Any] = {"world.vehicle_model": "kinematic",
+                           "world.driver_uses_estimate": False, "world.driver_estimate": "dr",
+                           "world.control_delay_s": CONTROL_DELAY_S,
+                           "world.vehicle_width_m": VEHICLE_WIDTH_M}
     out.update({f"vehicle.dynamics.{key}": default for key, _, default, _, _ in _DYNAMICS})
     # its default is vehicle.wheelbase_m - cg_to_front_m; this is it for the paper's car
     out["vehicle.dynamics.cg_to_rear_m"] = _P.cg_to_rear_m
@@ -108,6 +120,16 @@ def read_world(world: Table, dynamics: Table, wheelbase_m: float,
     """``[world]`` and ``[vehicle.dynamics]`` (both optional) of a car with ``[vehicle]``'s
     wheelbase [m] and steering ratio [-]."""
     model = world.string("vehicle_model", "kinematic", choices=VEHICLE_MODELS)
+    uses_estimate = world.boolean("driver_uses_estimate", False)
+    estimate = world.string("driver_estimate", "dr", choices=DRIVER_ESTIMATES)
+    delay = world.number("control_delay_s", CONTROL_DELAY_S, above=0.0, maximum=2.0,
+                         unit="s")
+    width = world.number("vehicle_width_m", VEHICLE_WIDTH_M, minimum=1.0, maximum=3.0,
+                         unit="m")
+    if uses_estimate and model != "dynamic":
+        raise world.error("driver_uses_estimate", "needs vehicle_model = \"dynamic\": only the "
+                          "dynamic world's driver steers in the loop (the kinematic world's "
+                          "path is driven before the run)")
     world.finish()
     values = {name: dynamics.number(key, default, unit=unit, **bounds)
               for key, name, default, bounds, unit in _DYNAMICS}
@@ -123,7 +145,7 @@ def read_world(world: Table, dynamics: Table, wheelbase_m: float,
                              f"({wheelbase_m:g} m); leave cg_to_rear_m out to derive it")
     dynamics.finish()
     return WorldModel(model, SingleTrackParams(cg_to_rear_m=rear, steering_ratio=steering_ratio,
-                                               **values))
+                                               **values), uses_estimate, estimate, delay, width)
 
 
 def read_gyro_bias(t: Table) -> GyroBiasModel | None:

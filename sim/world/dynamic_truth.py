@@ -86,7 +86,9 @@ class DynamicTruthBlock(NamedTuple):
 
 
 _FIELDS = len(DynamicTruthBlock._fields)
-_X, _Y, _PSI, _VY, _R, _DELTA, _SEG, _GOAL = range(8)  # the carried state
+# the carried state; _BSEG, _BGOAL: the driver's place on the target seen from a believed pose
+_X, _Y, _PSI, _VY, _R, _DELTA, _SEG, _GOAL, _BSEG, _BGOAL = range(10)
+_NO_POSE = np.empty(0)
 
 
 class DynamicTruth:
@@ -134,7 +136,26 @@ class DynamicTruth:
         psi = math.atan2(self._uy[i], self._ux[i])
         if start_pose is not None:
             x, y, psi = (float(c) for c in start_pose)
-        self._state = np.array([x, y, psi, 0.0, 0.0, 0.0, i, i], float)
+        self._state = np.array([x, y, psi, 0.0, 0.0, 0.0, i, i, i, i], float)
+        self._start_s = float(start_s_m)
+        self._btarget = (self._px, self._py, self._ux, self._uy, self._len, self._cum)
+
+    def steer_estimate_along(self, target_xy: np.ndarray) -> None:
+        """The polyline (N, 2) [m] the driver pursues when it steers from a believed pose
+        (:meth:`block`): e.g. the lane centerline an automated car keeps to, where the human
+        driver's target wanders. Default: the same target as the truth's."""
+        xy = np.asarray(target_xy, float)
+        seg = np.diff(xy, axis=0)
+        seg_len = np.hypot(seg[:, 0], seg[:, 1])
+        if xy.ndim != 2 or len(xy) < 2 or not np.all(seg_len > 0.0):
+            raise ValueError("target_xy must be (N >= 2, 2) without zero-length segments")
+        cum = np.concatenate([[0.0], np.cumsum(seg_len)])
+        self._btarget = (np.ascontiguousarray(xy[:, 0]), np.ascontiguousarray(xy[:, 1]),
+                         np.ascontiguousarray(seg[:, 0] / seg_len),
+                         np.ascontiguousarray(seg[:, 1] / seg_len), seg_len, cum)
+        i = int(np.clip(np.searchsorted(cum, self._start_s, side="right") - 1, 0,
+                        len(seg) - 1))
+        self._state[_BSEG] = self._state[_BGOAL] = i
 
     @property
     def x(self) -> float:
@@ -156,16 +177,29 @@ class DynamicTruth:
     def delta(self) -> float:
         return float(self._state[_DELTA])
 
-    def block(self, speed: np.ndarray) -> DynamicTruthBlock:
+    def block(self, speed: np.ndarray,
+              believed: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+              ) -> DynamicTruthBlock:
         """The truth for ``len(speed) - 1`` steps from the current state. ``speed`` [m/s, >= 0]
         holds SUMO's speed for each of those steps plus the next one (the longitudinal
-        acceleration is a forward difference). The state moves to the start of that next step."""
+        acceleration is a forward difference). The state moves to the start of that next step.
+
+        ``believed``: per step, the pose (x, y [m], ψ [rad], target frame) the driver steers
+        from instead of the truth's (where x is NaN: the truth's): it then aims from where it
+        believes the rear axle is, and the car goes where that steering takes it."""
         v = np.ascontiguousarray(speed, float)
         if len(v) < 1 or not v.min() >= 0.0:  # also catches NaN
             raise ValueError("speed must be finite and >= 0, with the look-ahead sample")
-        out = np.empty((_FIELDS, len(v) - 1))
+        n = len(v) - 1
+        if believed is None:
+            bx = by = bpsi = _NO_POSE
+        else:
+            bx, by, bpsi = (np.ascontiguousarray(a, float) for a in believed)
+            if not len(bx) == len(by) == len(bpsi) == n:
+                raise ValueError("believed pose: one x, y, psi per step")
+        out = np.empty((_FIELDS, n))
         _advance(v, self.step_s, self._state, self._p, self._drv, self._px, self._py,
-                 self._ux, self._uy, self._len, self._cum, out)
+                 self._ux, self._uy, self._len, self._cum, bx, by, bpsi, *self._btarget, out)
         return DynamicTruthBlock(*out)
 
 
@@ -174,22 +208,22 @@ _TWO_PI = 2.0 * math.pi
 
 
 @numba.njit(cache=True)
-def _steer(x, y, psi, u, delta, st, drv, wheelbase, lock, px, py, ux, uy, ln, cs):
+def _steer(x, y, psi, u, delta, st, seg, drv, wheelbase, lock, px, py, ux, uy, ln, cs):
     """The driver's road-wheel angle at the end of the step [rad]; moves its place on the
-    target (``st[_SEG]``: the segment of the rear axle, ``st[_GOAL]``: of the goal point).
+    target (``st[seg]``: the segment of the rear axle, ``st[seg + 1]``: of the goal point).
     ``psi`` is the direction the driver aims from [rad]."""
     last = len(ln) - 1
-    i = int(st[_SEG])
+    i = int(st[seg])
     along = (x - px[i]) * ux[i] + (y - py[i]) * uy[i]
     while along > ln[i] and i < last:
         i += 1
         along = (x - px[i]) * ux[i] + (y - py[i]) * uy[i]
     target = cs[i] + along + max(drv[1], drv[0] * u)
-    j = max(int(st[_GOAL]), i)
+    j = max(int(st[seg + 1]), i)
     while j < last and cs[j + 1] < target:
         j += 1
-    st[_SEG] = i
-    st[_GOAL] = j
+    st[seg] = i
+    st[seg + 1] = j
     f = target - cs[j]
     dx = px[j] + f * ux[j] - x
     dy = py[j] + f * uy[j] - y
@@ -202,19 +236,26 @@ def _steer(x, y, psi, u, delta, st, drv, wheelbase, lock, px, py, ux, uy, ln, cs
 
 
 @numba.njit(cache=True)
-def _advance(v, dt, st, p, drv, px, py, ux, uy, ln, cs, out):
+def _advance(v, dt, st, p, drv, px, py, ux, uy, ln, cs, bx, by, bpsi, qx, qy, qux, quy, qln,
+             qcs, out):
     lr = p[P_LR]
     wheelbase = p[P_LF] + lr
     x, y, psi = st[_X], st[_Y], st[_PSI]
     vy, r, delta = st[_VY], st[_R], st[_DELTA]
+    believed = len(bx) > 0
     for k in range(len(v) - 1):
         u = v[k]
         ax = (v[k + 1] - u) / dt
         aim = psi
         if drv[6] != 0.0 and u > 0.0:  # the driver who knows the car aims along the course
             aim += drv[6] * math.atan2(vy - lr * r, u)
-        delta1 = _steer(x, y, aim, u, delta, st, drv, wheelbase, p[P_LOCK], px, py, ux, uy,
-                        ln, cs)
+        if believed and bx[k] == bx[k] and by[k] == by[k] and bpsi[k] == bpsi[k]:
+            # steer from the believed pose (where it is not NaN), along its own target
+            delta1 = _steer(bx[k], by[k], aim - psi + bpsi[k], u, delta, st, _BSEG, drv,
+                            wheelbase, p[P_LOCK], qx, qy, qux, quy, qln, qcs)
+        else:
+            delta1 = _steer(x, y, aim, u, delta, st, _SEG, drv, wheelbase, p[P_LOCK], px, py,
+                            ux, uy, ln, cs)
         vy0, r0, ay, vy1, r1 = step_lateral(vy, r, u, ax, delta, delta1, dt, p, drv[4], drv[5])
         vr0 = vy0 - lr * r0
         beta = math.atan2(vr0, u)

@@ -84,22 +84,32 @@ class DynamicWorld:
         start = start_surface_m if self.progress is None else self.progress.start_s_m
         self.truth = DynamicTruth(xy, target_s, start + target_offset_m, params, driver, step_s)
 
-    def block(self, speed: np.ndarray) -> tuple[DynamicTruthBlock, BodyMotion]:
+    def steer_estimate_along(self, target_xy: np.ndarray) -> None:
+        """The target of the driver when it steers on an estimate
+        (:meth:`DynamicTruth.steer_estimate_along`), same frame and extension as the truth's."""
+        self.truth.steer_estimate_along(target_xy)
+
+    def block(self, speed: np.ndarray,
+              believed: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+              ) -> tuple[DynamicTruthBlock, BodyMotion]:
         """As :meth:`KinematicWorld.block`; on a 3D road the car moves horizontally at SUMO's
-        speed times the road's 2D/3D length ratio."""
+        speed times the road's 2D/3D length ratio. ``believed``: the pose per step the driver
+        steers from (:meth:`DynamicTruth.block`), None: the truth's."""
         if self.progress is None:
-            tr = self._truth_block(speed)
+            tr = self._truth_block(speed, believed)
             return tr, flat_motion(speed, tr)
         s, horizontal = self.progress.block(speed)
-        tr = self._truth_block(horizontal)
+        tr = self._truth_block(horizontal, believed)
         n = len(tr.x)
         road, here = self.road, s[:n]
         gyro = road.gyro_z_rate(tr.yaw_rate, here, horizontal[:n])
         return tr, BodyMotion(speed, horizontal[:n], road.surface_factor(here),
                               road.grade_at(here), gyro, tr.delta, tr.delta_rate)
 
-    def _truth_block(self, speed: np.ndarray) -> DynamicTruthBlock:
-        tr = self.truth.block(speed)
+    def _truth_block(self, speed: np.ndarray,
+                     believed: tuple[np.ndarray, np.ndarray, np.ndarray] | None
+                     ) -> DynamicTruthBlock:
+        tr = self.truth.block(speed, believed)
         if len(tr.x) and np.max(np.abs(tr.sideslip)) > MAX_SIDESLIP_RAD:
             k = int(np.argmax(np.abs(tr.sideslip) > MAX_SIDESLIP_RAD))
             raise ScenarioRunError(

@@ -1,0 +1,112 @@
+"""The loop closed both ways (``[world] driver_uses_estimate``): in the outage the driver steers
+on a localizer's estimated pose, delayed by the control delay, instead of the truth.
+
+Per step the chosen estimate — position (``dr_x``/``dr_y`` for ``dr``, else the localizer's
+matched ``mm_x``/``mm_y``) and heading (the localizer's dead-reckoning heading,
+:meth:`localizer.OnlineLocalizer.take_headings`, less the error its estimator found, e.g. the
+heading-profile matcher's turn fixes: :meth:`~localizer.OnlineLocalizer.heading_offset_at`) —
+is moved from the localizer's tangent plane into the net frame the driver's target lives in,
+and kept. The driver at step k steers from the
+pose estimated after step k - D (D = the control delay in steps). With blocks of at most D
+steps (:func:`sim.loop.blocks.run_loop`) every pose a block needs was estimated in an earlier
+block: causal, and the same whatever the block length up to D.
+
+The two frames are conformal projections around nearby points (the tangent plane at the last
+fix, the net's transverse Mercator): over a run's few hundred metres the map between them is a
+similarity to well below a millimetre, fitted once at the outage start.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from localizer import OnlineLocalizer
+
+_FIT_M = 500.0  # [m] the similarity is fitted on points this far from the tangent plane's origin
+
+
+class EstimateSteering:
+    """The believed pose of every step, for :meth:`DynamicWorld.block`.
+
+    :param localizer: the localizer whose estimate steers (for ``dr``: the paper's, whose
+        ``dr_x``/``dr_y`` are plain dead reckoning). :param use_dr: steer on its dead
+        reckoning instead of its matched estimate. :param delay_steps: D >= 1 [-].
+    :param proj_parameter: the net's PROJ string. :param steps: the most steps the run may
+        take (its budget) [-].
+    """
+
+    def __init__(self, localizer: OnlineLocalizer, use_dr: bool, delay_steps: int,
+                 proj_parameter: str, steps: int) -> None:
+        if delay_steps < 1:
+            raise ValueError("the control delay must be at least one step")
+        self.localizer = localizer
+        self.use_dr = use_dr
+        self.delay_steps = int(delay_steps)
+        self._proj = proj_parameter
+        self._pose = np.full((3, steps + 1), np.nan)  # per step: x, y [m] net, psi [rad]
+        self._similarity: tuple[np.ndarray, np.ndarray, float] | None = None
+        self._last_heading = math.nan  # after the last frame of the previous block [rad]
+        localizer.keep_headings()
+
+    def believed(self, k: int, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The poses steps ``k .. k + n - 1`` steer from (NaN: none yet, the truth's)."""
+        if n > self.delay_steps:
+            raise ValueError(f"a block of {n} steps is longer than the control delay "
+                             f"({self.delay_steps} steps)")
+        a = k - self.delay_steps
+        if a < 0:
+            pad = np.full((3, -a), np.nan)
+            rows = np.hstack([pad, self._pose[:, 0:max(a + n, 0)]])
+        else:
+            rows = self._pose[:, a:a + n]
+        return rows[0], rows[1], rows[2]
+
+    def record(self, k: int, delivered: np.ndarray, estimates: tuple[np.ndarray, ...]) -> None:
+        """Keep the poses after steps ``k .. k + n - 1`` (n = the estimates' length); the
+        frames of the block were delivered at steps ``delivered``."""
+        loc = self.localizer
+        headings = loc.take_headings()
+        x, y = (estimates[1], estimates[2]) if self.use_dr else (estimates[3], estimates[4])
+        n = len(x)
+        if loc.tangent_plane is None or not len(headings) and math.isnan(self._last_heading):
+            return  # no estimate yet
+        # each step: the heading after its last frame (the frames with headings: the tail)
+        steps = np.arange(k, k + n)
+        frame_steps = delivered[len(delivered) - len(headings):]
+        last = frame_steps.searchsorted(steps, side="right") - 1
+        ext = np.concatenate([[self._last_heading], headings])
+        psi = ext[last + 1]
+        if not self.use_dr:
+            psi = psi - loc.heading_offset_at(estimates[0])
+        if len(headings):
+            self._last_heading = float(headings[-1])
+        origin, basis, rotation = self._frame()
+        net = origin[:, None] + basis @ np.vstack([x, y])
+        self._pose[0, k:k + n] = net[0]
+        self._pose[1, k:k + n] = net[1]
+        self._pose[2, k:k + n] = psi + rotation
+
+    def _frame(self) -> tuple[np.ndarray, np.ndarray, float]:
+        """The similarity tangent plane -> net: origin [m], 2x2 basis [-], rotation [rad]."""
+        if self._similarity is None:
+            plane = self.localizer.tangent_plane
+            lon, lat = plane.to_geodetic(np.array([0.0, _FIT_M, 0.0]),
+                                         np.array([0.0, 0.0, _FIT_M]))
+            to_net = _lonlat_to_net(self._proj)
+            nx, ny = (np.asarray(a, float) for a in to_net(lon, lat))
+            origin = np.array([nx[0], ny[0]])
+            basis = np.array([[nx[1] - nx[0], nx[2] - nx[0]],
+                              [ny[1] - ny[0], ny[2] - ny[0]]]) / _FIT_M
+            rotation = math.atan2(basis[1, 0], basis[0, 0])
+            self._similarity = (origin, basis, rotation)
+        return self._similarity
+
+
+def _lonlat_to_net(proj_parameter: str):  # -> Callable[[lon, lat], (x, y)]
+    """WGS84 lon/lat -> net metres (the inverse of :func:`sim.scenario.lane_map.net_to_lonlat`)."""
+    import pyproj
+
+    return pyproj.Transformer.from_crs("EPSG:4326", pyproj.CRS.from_proj4(proj_parameter),
+                                       always_xy=True).transform
