@@ -85,13 +85,19 @@ def run_metrics(setup: RunSetup, trace: Trace) -> dict[str, float]:
         trace.t, trace.truth_x, trace.truth_y,
     )
     metrics["outage_length_m"] = float(trace.route_pos[-1] - setup.scenario.outage_start_m)
-    chain = setup.lane_chain
-    metrics.update(lane_keeping_metrics(
-        chain.xy, chain.lane_start_m, chain.lane_width_m, setup.profile.world.vehicle_width_m,
-        trace.t[sel], trace.truth_net_x[sel], trace.truth_net_y[sel],
-        float(trace.t[sel][0]) if sel.any() else 0.0))
     require_finite_errors(metrics, setup.scenario.path)
     return metrics
+
+
+def lane_keeping(setup: RunSetup, trace: Trace) -> dict[str, float]:
+    """Whether the truth kept its lane over the outage: ``max_lateral_offset_m`` and
+    ``time_to_lane_departure_s`` (:mod:`sim.outputs.lane_departure`)."""
+    sel = trace.outage
+    chain = setup.lane_chain
+    return lane_keeping_metrics(
+        chain.xy, chain.lane_start_m, chain.lane_width_m, setup.profile.world.vehicle_width_m,
+        trace.t[sel], trace.truth_net_x[sel], trace.truth_net_y[sel],
+        float(trace.t[sel][0]) if sel.any() else 0.0)
 
 
 def require_finite_errors(metrics: dict[str, float], source: object) -> None:

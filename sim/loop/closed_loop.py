@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from sim.loop.assemble import assemble, gps_detail_table
+from sim.loop.assemble import assemble, gps_detail_table, lane_keeping
 from sim.loop.blocks import run_loop
 from sim.loop.build import build_run
 from sim.loop.trace import Trace
@@ -48,6 +48,15 @@ class RunResult:
     gps_detail: dict[str, np.ndarray] = field(default_factory=dict)
     """Per valid fix, beside ``gps``: NMEA ``quality``, true ``antenna_x``/``antenna_y`` [m]
     (local frame), ``stamp_t`` [s] (:func:`sim.loop.assemble.gps_detail_table`)."""
+    lane_keeping: dict[str, float] = field(default_factory=dict)
+    """The truth in its lane over the outage: ``max_lateral_offset_m`` [m],
+    ``time_to_lane_departure_s`` [s] (inf: never left it); :func:`sim.loop.assemble.lane_keeping`.
+    """
+
+    @property
+    def all_metrics(self) -> dict[str, float]:
+        """``metrics`` and ``lane_keeping``: every number of the run's summary row."""
+        return {**self.metrics, **self.lane_keeping}
 
 
 def run_scenario(scenario: Scenario, profile: SensorProfile, seed: int = 0,
@@ -73,4 +82,5 @@ def run_scenario(scenario: Scenario, profile: SensorProfile, seed: int = 0,
                      metrics, counters, steps=out.steps, loop_s=out.loop_s, sumo_s=out.sumo_s,
                      plan_s=setup.plan_s, speed_commands=setup.driver.speed_commands,
                      frames=out.frames, localizers=setup.names,
-                     gps_detail=gps_detail_table(setup, out))
+                     gps_detail=gps_detail_table(setup, out),
+                     lane_keeping=lane_keeping(setup, trace))

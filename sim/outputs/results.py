@@ -31,7 +31,7 @@ def summary_row(result: RunResult) -> dict[str, object]:
         "profile": result.profile.name,
         "seed": result.seed,
     }
-    row.update(result.metrics)
+    row.update(result.all_metrics)
     row["steps"] = result.steps
     row.update(result.counters)
     return row

@@ -12,7 +12,8 @@ Field namespace (``--vary`` and ``--set``):
   chosen scenario;
 - short aliases for the common ones (:data:`ALIASES`).
 
-Values: a comma list ``0,0.1,0.2`` or a range ``a:b:n`` (``n`` values from ``a`` to ``b``
+Values: a comma list ``0,0.1,0.2`` or a range ``a:b:n``; a true/false field
+(``world.driver_uses_estimate``) takes ``true,false`` (``n`` values from ``a`` to ``b``
 inclusive, like ``numpy.linspace``, rounded to 12 significant digits so ``0.6:1.4:5`` gives
 ``1.2``, not ``1.2000000000000002``). Integer fields (``localizer.batch_size``) keep integers.
 
@@ -46,7 +47,7 @@ ALIASES: dict[str, str] = {
     "batch_size": "localizer.batch_size",
     "outage_start_m": "scenario.outage.start_m",
 }
-Value = int | float
+Value = int | float | bool
 
 
 @dataclass(frozen=True)
@@ -72,6 +73,7 @@ class Field:
     name: str
     target: str
     integer: bool = False
+    boolean: bool = False  # a true/false field: values true, false
 
     @property
     def on_scenario(self) -> bool:
@@ -151,15 +153,20 @@ def _is_number(value: Any) -> bool:
     return isinstance(value, int | float) and not isinstance(value, bool)
 
 
+def _sweepable(value: Any) -> bool:
+    """A number, or a true/false switch (swept as ``true,false``)."""
+    return isinstance(value, int | float)
+
+
 def namespace(inputs: SweepInputs, numeric_only: bool) -> list[str]:
     """Every field name a user may write: aliases, profile paths, ``scenario.`` paths."""
     names = list(ALIASES)
     profile = {**optional_defaults(), **dict(dotted_leaves(inputs.profile_data))}
-    names += [k for k, v in profile.items() if _is_number(v) or not numeric_only]
+    names += [k for k, v in profile.items() if _sweepable(v) or not numeric_only]
     seen: set[str] = set()
     for data in inputs.scenario_data:
         for k, v in dotted_leaves(data):
-            if (_is_number(v) or not numeric_only) and k not in seen:
+            if (_sweepable(v) or not numeric_only) and k not in seen:
                 seen.add(k)
                 names.append(SCENARIO_PREFIX + k)
     return names
@@ -191,11 +198,13 @@ def resolve_field(name: str, inputs: SweepInputs, option: str, numeric: bool = T
             where = "" if name == target else f" ({target})"
             raise ConfigError(option, name, f"unknown field{where}: not in "
                               f"{display_path(path)}{hint}")
-        if numeric and not _is_number(value):
+        if numeric and not _sweepable(value):
             kind = "a list" if isinstance(value, list) else type(value).__name__
             raise ConfigError(option, name, f"not a numeric field ({display_path(path)} holds "
-                              f"{kind} {value!r}); only numbers can be swept")
+                              f"{kind} {value!r}); only numbers and true/false can be swept")
         existing = value if existing is None else existing
+    if isinstance(existing, bool):
+        return Field(name, target, boolean=True)
     integer = _is_number(existing) and isinstance(existing, int) and _integer_only(
         key, existing, target, inputs)
     return Field(name, target, integer)
@@ -238,6 +247,9 @@ def parse_values(field: Field, raw: str, option: str = "--vary") -> tuple[Value,
 
     def fail(message: str) -> ConfigError:
         return ConfigError(option, name, message)
+
+    if field.boolean:
+        return _switch_values(raw, fail)
 
     if ":" in raw:
         parts = [p.strip() for p in raw.split(":")]
@@ -286,6 +298,16 @@ def parse_values(field: Field, raw: str, option: str = "--vary") -> tuple[Value,
             raise fail(f"value {v:g} is repeated in {raw!r}")
         seen.add(v)
     return tuple(values)
+
+
+def _switch_values(raw: str, fail: Any) -> tuple[bool, ...]:
+    """``true,false`` (either order, or one of them) for a true/false field."""
+    tokens = [t.strip().lower() for t in raw.split(",")]
+    if not raw or any(t not in ("true", "false") for t in tokens):
+        raise fail(f"a true/false field takes true, false or true,false; got {raw!r}")
+    if len(set(tokens)) != len(tokens):
+        raise fail(f"a value is repeated in {raw!r}")
+    return tuple(t == "true" for t in tokens)
 
 
 # ---------------------------------------------------------------------------- the grid
@@ -381,4 +403,6 @@ def describe_axis(axis: Axis) -> str:
 
 
 def format_value(v: Any) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
     return f"{v:g}" if isinstance(v, float) else str(v)

@@ -29,6 +29,7 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pandas as pd
 
 from sim.atomic_files import write_atomic
@@ -263,7 +264,10 @@ def aggregate_table(tidy: pd.DataFrame, columns: list[str], metrics: list[str]) 
             values = group[m]
             row[f"{m}_mean"] = float(values.mean())
             row[f"{m}_std"] = float(values.std())
-            row[f"{m}_p95"] = float(values.quantile(0.95))
+            # inf (e.g. "never left its lane"): no interpolation between inf and a number
+            infinite = bool(np.isinf(values.to_numpy(dtype=float)).any())
+            row[f"{m}_p95"] = float(values.quantile(0.95, interpolation="higher" if infinite
+                                                    else "linear"))
         out.append(row)
     return pd.DataFrame(out)
 

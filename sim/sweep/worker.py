@@ -216,7 +216,7 @@ def _run(task: RunTask, root: Path) -> tuple[list[dict[str, Any]], str | None]:
         scenario = load_scenario(path, geometries[path.parent], ref.overrides or None)
         result = run_scenario(scenario, profile, task.seed)  # errors name the scenario file
         rows.append({"scenario": scenario.name, "paper_id": scenario.paper_id,
-                     "metrics": dict(result.metrics), "steps": result.steps,
+                     "metrics": result.all_metrics, "steps": result.steps,
                      "counters": dict(result.counters)})
         if task.traces_path:
             from sim.outputs.results import trace_frame
