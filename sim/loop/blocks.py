@@ -6,6 +6,7 @@ depend on its own and earlier steps), and nothing flows back into SUMO. With
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -18,6 +19,8 @@ from sim.errors import ScenarioRunError, display_path
 from sim.loop.build import RunSetup
 from sim.loop.trace import TraceLog
 from sim.scenario.loading import Scenario
+
+OUTAGE_MARGIN_M = 10.0  # [m] short blocks begin this much (plus a long block's travel) before it
 
 
 @dataclass
@@ -53,8 +56,16 @@ def run_loop(setup: RunSetup, block_steps: int, record_frames: bool) -> LoopOutp
     ``block_steps`` steps at a time to :func:`process_block`."""
     out = LoopOutput(frames=[] if record_frames else None)
     driver, run_end, budget = setup.driver, setup.scenario.run_end_m, setup.budget
-    if setup.steering is not None:  # each block steers on poses estimated before it
-        block_steps = min(block_steps, setup.steering.delay_steps)
+    # With the estimate in the loop each block steers on poses estimated before it: blocks no
+    # longer than the control delay, from shortly before the outage on (there is no estimate
+    # before it, and a long block must end before the outage can begin).
+    short_steps, short_from_m = block_steps, math.inf
+    if setup.steering is not None:
+        short_steps = min(block_steps, setup.steering.delay_steps)
+        v_max = float(np.max(setup.speed_profile.speed_mps))  # [m/s] SUMO's speed stays below
+        short_from_m = (setup.scenario.outage_start_m - OUTAGE_MARGIN_M
+                        - v_max * (block_steps + 1) * setup.profile.step_s)
+    position = setup.scenario.depart_pos_m  # [m] the last position read
     try:
         driver.start()
     except ScenarioRunError as exc:
@@ -67,13 +78,16 @@ def run_loop(setup: RunSetup, block_steps: int, record_frames: bool) -> LoopOutp
         finished = False
         while not finished:
             # one sample beyond the block: the truth's steering rate looks one step ahead
-            want = block_steps + 1 - len(speeds)
+            steps = short_steps if position >= short_from_m else block_steps
+            want = steps + 1 - len(speeds)
             t_sumo = time.perf_counter()
             v_new, p_new, finished = driver.drive(k + len(speeds), want, run_end,
                                                   setup.command_every, setup.speed_profile.at)
             out.sumo_s += time.perf_counter() - t_sumo
             speeds += v_new
             positions += p_new  # if finished, the last step is not part of the run
+            if p_new:
+                position = p_new[-1]
             if not finished and k + len(speeds) > budget:
                 raise ScenarioRunError(f"the ego did not reach run.end_m ({run_end:g} m) "
                                        f"within {budget * setup.profile.step_s:.0f} s; it is at "

@@ -46,21 +46,26 @@ class EstimateSteering:
         self.delay_steps = int(delay_steps)
         self._proj = proj_parameter
         self._pose = np.full((3, steps + 1), np.nan)  # per step: x, y [m] net, psi [rad]
-        self._similarity: tuple[np.ndarray, np.ndarray, float] | None = None
+        self._similarity: tuple | None = None  # (origin, basis, rotation): see _frame
         self._last_heading = math.nan  # after the last frame of the previous block [rad]
         localizer.keep_headings()
 
-    def believed(self, k: int, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """The poses steps ``k .. k + n - 1`` steer from (NaN: none yet, the truth's)."""
-        if n > self.delay_steps:
-            raise ValueError(f"a block of {n} steps is longer than the control delay "
-                             f"({self.delay_steps} steps)")
+    def believed(self, k: int, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+        """The poses steps ``k .. k + n - 1`` steer from (NaN: none yet, the truth's); None if
+        there is none for any of them. A block longer than the delay is only valid before the
+        estimate exists (:func:`sim.loop.blocks.run_loop` ends long blocks before the outage)."""
         a = k - self.delay_steps
-        if a < 0:
-            pad = np.full((3, -a), np.nan)
-            rows = np.hstack([pad, self._pose[:, 0:max(a + n, 0)]])
-        else:
+        if n > self.delay_steps:
+            if np.isfinite(self._pose[0, :k]).any():
+                raise ValueError(f"a block of {n} steps is longer than the control delay "
+                                 f"({self.delay_steps} steps) while an estimate steers")
+            return None
+        if a >= 0:
             rows = self._pose[:, a:a + n]
+        else:  # the first steps of the run: no estimate D steps before them
+            rows = np.full((3, n), np.nan)
+            if a + n > 0:
+                rows[:, -a:] = self._pose[:, 0:a + n]
         return rows[0], rows[1], rows[2]
 
     def record(self, k: int, delivered: np.ndarray, estimates: tuple[np.ndarray, ...]) -> None:
@@ -82,13 +87,13 @@ class EstimateSteering:
             psi = psi - loc.heading_offset_at(estimates[0])
         if len(headings):
             self._last_heading = float(headings[-1])
-        origin, basis, rotation = self._frame()
-        net = origin[:, None] + basis @ np.vstack([x, y])
-        self._pose[0, k:k + n] = net[0]
-        self._pose[1, k:k + n] = net[1]
-        self._pose[2, k:k + n] = psi + rotation
+        (ox, oy), ((a, b), (c, d)), rotation = self._frame()
+        pose = self._pose
+        pose[0, k:k + n] = ox + a * x + b * y
+        pose[1, k:k + n] = oy + c * x + d * y
+        pose[2, k:k + n] = psi + rotation
 
-    def _frame(self) -> tuple[np.ndarray, np.ndarray, float]:
+    def _frame(self) -> tuple[tuple[float, float], tuple[tuple[float, float], ...], float]:
         """The similarity tangent plane -> net: origin [m], 2x2 basis [-], rotation [rad]."""
         if self._similarity is None:
             plane = self.localizer.tangent_plane
@@ -96,10 +101,11 @@ class EstimateSteering:
                                          np.array([0.0, 0.0, _FIT_M]))
             to_net = _lonlat_to_net(self._proj)
             nx, ny = (np.asarray(a, float) for a in to_net(lon, lat))
-            origin = np.array([nx[0], ny[0]])
-            basis = np.array([[nx[1] - nx[0], nx[2] - nx[0]],
-                              [ny[1] - ny[0], ny[2] - ny[0]]]) / _FIT_M
-            rotation = math.atan2(basis[1, 0], basis[0, 0])
+            origin = (float(nx[0]), float(ny[0]))
+            basis = (((nx[1] - nx[0]) / _FIT_M, (nx[2] - nx[0]) / _FIT_M),
+                     ((ny[1] - ny[0]) / _FIT_M, (ny[2] - ny[0]) / _FIT_M))
+            basis = tuple(tuple(float(v) for v in row) for row in basis)
+            rotation = math.atan2(basis[1][0], basis[0][0])
             self._similarity = (origin, basis, rotation)
         return self._similarity
 
