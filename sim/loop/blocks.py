@@ -20,7 +20,7 @@ from sim.loop.build import RunSetup
 from sim.loop.trace import TraceLog
 from sim.scenario.loading import Scenario
 
-OUTAGE_MARGIN_M = 10.0  # [m] short blocks begin this much (plus a long block's travel) before it
+OUTAGE_MARGIN_M = 10.0  # [m] with the estimate in the loop: short blocks from this before it
 
 
 @dataclass
@@ -59,12 +59,12 @@ def run_loop(setup: RunSetup, block_steps: int, record_frames: bool) -> LoopOutp
     # With the estimate in the loop each block steers on poses estimated before it: blocks no
     # longer than the control delay, from shortly before the outage on (there is no estimate
     # before it, and a long block must end before the outage can begin).
-    short_steps, short_from_m = block_steps, math.inf
+    short_steps, reach_m, step_m = block_steps, math.inf, 1.0
     if setup.steering is not None:
         short_steps = min(block_steps, setup.steering.delay_steps)
-        v_max = float(np.max(setup.speed_profile.speed_mps))  # [m/s] SUMO's speed stays below
-        short_from_m = (setup.scenario.outage_start_m - OUTAGE_MARGIN_M
-                        - v_max * (block_steps + 1) * setup.profile.step_s)
+        reach_m = setup.scenario.outage_start_m - OUTAGE_MARGIN_M  # long blocks end before it
+        # [m] the most the ego moves in a step: SUMO's speed stays below the profile's maximum
+        step_m = float(np.max(setup.speed_profile.speed_mps)) * setup.profile.step_s
     position = setup.scenario.depart_pos_m  # [m] the last position read
     try:
         driver.start()
@@ -78,7 +78,9 @@ def run_loop(setup: RunSetup, block_steps: int, record_frames: bool) -> LoopOutp
         finished = False
         while not finished:
             # one sample beyond the block: the truth's steering rate looks one step ahead
-            steps = short_steps if position >= short_from_m else block_steps
+            # the longest block that surely ends before the outage, down to the short one
+            steps = block_steps if reach_m == math.inf else max(
+                short_steps, min(block_steps, int((reach_m - position) / step_m) - 1))
             want = steps + 1 - len(speeds)
             t_sumo = time.perf_counter()
             v_new, p_new, finished = driver.drive(k + len(speeds), want, run_end,
