@@ -256,20 +256,27 @@ def aggregate_table(tidy: pd.DataFrame, columns: list[str], metrics: list[str]) 
     and scenario, in grid order."""
     keys = [*columns, "scenario"]
     out = []
-    for key, group in tidy.groupby(keys, sort=False):
-        key = key if isinstance(key, tuple) else (key,)
-        row: dict[str, Any] = dict(zip(keys, key, strict=True))
-        row["seeds"] = len(group)
-        for m in metrics:
-            values = group[m]
-            row[f"{m}_mean"] = float(values.mean())
-            row[f"{m}_std"] = float(values.std())
-            # inf (e.g. "never left its lane"): no interpolation between inf and a number
-            infinite = bool(np.isinf(values.to_numpy(dtype=float)).any())
-            row[f"{m}_p95"] = float(values.quantile(0.95, interpolation="higher" if infinite
-                                                    else "linear"))
-        out.append(row)
+    with np.errstate(invalid="ignore"):  # std of inf values (never left its lane) is NaN
+        for key, group in tidy.groupby(keys, sort=False):
+            out.append(_aggregate_row(keys, key, group, metrics))
     return pd.DataFrame(out)
+
+
+def _aggregate_row(keys: list[str], key: Any, group: pd.DataFrame,
+                   metrics: list[str]) -> dict[str, Any]:
+    """One row of :func:`aggregate_table`: a grid point and scenario's mean, std and p95."""
+    key = key if isinstance(key, tuple) else (key,)
+    row: dict[str, Any] = dict(zip(keys, key, strict=True))
+    row["seeds"] = len(group)
+    for m in metrics:
+        values = group[m]
+        row[f"{m}_mean"] = float(values.mean())
+        row[f"{m}_std"] = float(values.std())
+        # inf (e.g. "never left its lane"): no interpolation between inf and a number
+        infinite = bool(np.isinf(values.to_numpy(dtype=float)).any())
+        row[f"{m}_p95"] = float(values.quantile(0.95, interpolation="higher" if infinite
+                                                else "linear"))
+    return row
 
 
 def failures_table(folder: SweepFolder, specs: list[RunSpec]) -> pd.DataFrame:

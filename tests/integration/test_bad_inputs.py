@@ -59,7 +59,7 @@ def test_a_geometry_name_runs_all_its_maneuvers(tmp_path: Path) -> None:
     proc = arcloc_in(root, "run", "-s", "four_way", "--no-plots", "--results-dir",
                      str(tmp_path / "r"))
     assert proc.returncode == 0, proc.stderr
-    assert "3 scenarios" in proc.stdout
+    assert "4 scenarios" in proc.stdout  # left_turn, right_turn, straight, left_turn_stop
 
 
 def test_bad_or_unreachable_schedulers_leave_nothing_behind(tmp_path: Path) -> None:
