@@ -180,7 +180,8 @@ def build_run(scenario: Scenario, profile: SensorProfile, seed: int, cache_dir: 
     if world_model.driver_uses_estimate:
         delay = max(1, math.ceil(world_model.control_delay_s / dt - 1e-9))  # [steps]
         steering = EstimateSteering(located[names.index(steers) if steers != "dr" else 0],
-                                    steers == "dr", delay, chain.proj_parameter, budget + 1)
+                                    steers == "dr", delay, chain.proj_parameter,
+                                    tuple(chain.xy[len(chain.xy) // 2]), budget + 1)
     return RunSetup(
         scenario, profile, chain, speed_profile, located, names, LocalizerFeed(located), bus,
         None if bus_code.tolist() == list(range(len(bus_code))) else bus_code,

@@ -23,6 +23,7 @@ import math
 import numpy as np
 
 from localizer import OnlineLocalizer
+from sim.scenario.lane_map import net_to_lonlat
 
 _FIT_M = 500.0  # [m] the similarity is fitted on points this far from the tangent plane's origin
 
@@ -33,18 +34,20 @@ class EstimateSteering:
     :param localizer: the localizer whose estimate steers (for ``dr``: the paper's, whose
         ``dr_x``/``dr_y`` are plain dead reckoning). :param use_dr: steer on its dead
         reckoning instead of its matched estimate. :param delay_steps: D >= 1 [-].
-    :param proj_parameter: the net's PROJ string. :param steps: the most steps the run may
+    :param proj_parameter: the net's PROJ string. :param anchor_xy: a net point [m] near the
+        drive (where the frames' similarity is fitted). :param steps: the most steps the run may
         take (its budget) [-].
     """
 
     def __init__(self, localizer: OnlineLocalizer, use_dr: bool, delay_steps: int,
-                 proj_parameter: str, steps: int) -> None:
+                 proj_parameter: str, anchor_xy: tuple[float, float], steps: int) -> None:
         if delay_steps < 1:
             raise ValueError("the control delay must be at least one step")
         self.localizer = localizer
         self.use_dr = use_dr
         self.delay_steps = int(delay_steps)
         self._proj = proj_parameter
+        self._anchor = (float(anchor_xy[0]), float(anchor_xy[1]))
         self._pose = np.full((3, steps + 1), np.nan)  # per step: x, y [m] net, psi [rad]
         self._similarity: tuple | None = None  # (origin, basis, rotation): see _frame
         self._last_heading = math.nan  # after the last frame of the previous block [rad]
@@ -94,25 +97,23 @@ class EstimateSteering:
         pose[2, k:k + n] = psi + rotation
 
     def _frame(self) -> tuple[tuple[float, float], tuple[tuple[float, float], ...], float]:
-        """The similarity tangent plane -> net: origin [m], 2x2 basis [-], rotation [rad]."""
+        """The similarity tangent plane -> net: origin [m], 2x2 basis [-], rotation [rad];
+        fitted on net points around ``anchor_xy`` mapped into the plane (the run's cached
+        net -> lon/lat transform, then the plane's own), and inverted."""
         if self._similarity is None:
-            plane = self.localizer.tangent_plane
-            lon, lat = plane.to_geodetic(np.array([0.0, _FIT_M, 0.0]),
-                                         np.array([0.0, 0.0, _FIT_M]))
-            to_net = _lonlat_to_net(self._proj)
-            nx, ny = (np.asarray(a, float) for a in to_net(lon, lat))
-            origin = (float(nx[0]), float(ny[0]))
-            basis = (((nx[1] - nx[0]) / _FIT_M, (nx[2] - nx[0]) / _FIT_M),
-                     ((ny[1] - ny[0]) / _FIT_M, (ny[2] - ny[0]) / _FIT_M))
-            basis = tuple(tuple(float(v) for v in row) for row in basis)
+            ax, ay = self._anchor
+            nx = np.array([ax, ax + _FIT_M, ax])
+            ny = np.array([ay, ay, ay + _FIT_M])
+            lon, lat = net_to_lonlat(self._proj)(nx, ny)
+            lx, ly = (np.asarray(a, float) for a in self.localizer.tangent_plane.to_local(lon,
+                                                                                         lat))
+            # local = l0 + m (net - anchor): m's columns are the net axes in the plane
+            m = np.array([[lx[1] - lx[0], lx[2] - lx[0]], [ly[1] - ly[0], ly[2] - ly[0]]])
+            inv = np.linalg.inv(m / _FIT_M)
+            basis = tuple(tuple(float(v) for v in row) for row in inv)
+            # net = anchor + inv (local - l0)
+            ox = ax - basis[0][0] * lx[0] - basis[0][1] * ly[0]
+            oy = ay - basis[1][0] * lx[0] - basis[1][1] * ly[0]
             rotation = math.atan2(basis[1][0], basis[0][0])
-            self._similarity = (origin, basis, rotation)
+            self._similarity = ((float(ox), float(oy)), basis, rotation)
         return self._similarity
-
-
-def _lonlat_to_net(proj_parameter: str):  # -> Callable[[lon, lat], (x, y)]
-    """WGS84 lon/lat -> net metres (the inverse of :func:`sim.scenario.lane_map.net_to_lonlat`)."""
-    import pyproj
-
-    return pyproj.Transformer.from_crs("EPSG:4326", pyproj.CRS.from_proj4(proj_parameter),
-                                       always_xy=True).transform
