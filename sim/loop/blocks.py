@@ -1,9 +1,12 @@
 """The closed loop itself: SUMO is stepped one step at a time; the truth, the sensors and the
 localizers process blocks of steps with numpy, in step order and causally (a block's frames only
-depend on its own and earlier steps), and nothing flows back into SUMO."""
+depend on its own and earlier steps), and nothing flows back into SUMO. With
+``driver_uses_estimate`` the estimates flow back into the driver
+(:mod:`sim.loop.estimate_steering`), in blocks no longer than the control delay."""
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -16,6 +19,8 @@ from sim.errors import ScenarioRunError, display_path
 from sim.loop.build import RunSetup
 from sim.loop.trace import TraceLog
 from sim.scenario.loading import Scenario
+
+OUTAGE_MARGIN_M = 10.0  # [m] with the estimate in the loop: short blocks from this before it
 
 
 @dataclass
@@ -51,6 +56,16 @@ def run_loop(setup: RunSetup, block_steps: int, record_frames: bool) -> LoopOutp
     ``block_steps`` steps at a time to :func:`process_block`."""
     out = LoopOutput(frames=[] if record_frames else None)
     driver, run_end, budget = setup.driver, setup.scenario.run_end_m, setup.budget
+    # With the estimate in the loop each block steers on poses estimated before it: blocks no
+    # longer than the control delay, from shortly before the outage on (there is no estimate
+    # before it, and a long block must end before the outage can begin).
+    short_steps, reach_m, step_m = block_steps, math.inf, 1.0
+    if setup.steering is not None:
+        short_steps = min(block_steps, setup.steering.delay_steps)
+        reach_m = setup.scenario.outage_start_m - OUTAGE_MARGIN_M  # long blocks end before it
+        # [m] the most the ego moves in a step: SUMO's speed stays below the profile's maximum
+        step_m = float(np.max(setup.speed_profile.speed_mps)) * setup.profile.step_s
+    position = setup.scenario.depart_pos_m  # [m] the last position read
     try:
         driver.start()
     except ScenarioRunError as exc:
@@ -63,13 +78,18 @@ def run_loop(setup: RunSetup, block_steps: int, record_frames: bool) -> LoopOutp
         finished = False
         while not finished:
             # one sample beyond the block: the truth's steering rate looks one step ahead
-            want = block_steps + 1 - len(speeds)
+            # the longest block that surely ends before the outage, down to the short one
+            steps = block_steps if reach_m == math.inf else max(
+                short_steps, min(block_steps, int((reach_m - position) / step_m) - 1))
+            want = steps + 1 - len(speeds)
             t_sumo = time.perf_counter()
             v_new, p_new, finished = driver.drive(k + len(speeds), want, run_end,
                                                   setup.command_every, setup.speed_profile.at)
             out.sumo_s += time.perf_counter() - t_sumo
             speeds += v_new
             positions += p_new  # if finished, the last step is not part of the run
+            if p_new:
+                position = p_new[-1]
             if not finished and k + len(speeds) > budget:
                 raise ScenarioRunError(f"the ego did not reach run.end_m ({run_end:g} m) "
                                        f"within {budget * setup.profile.step_s:.0f} s; it is at "
@@ -94,7 +114,11 @@ def process_block(setup: RunSetup, k: int, speed: np.ndarray, route_pos: np.ndar
     dt = setup.profile.step_s
     n = len(route_pos)
     steps = np.arange(k, k + n)
-    tr, motion = setup.world.block(speed)
+    steering = setup.steering
+    if steering is None:
+        tr, motion = setup.world.block(speed)
+    else:
+        tr, motion = setup.world.block(speed, steering.believed(k, n))
     true_values = setup.sensors.values(motion)
     f_steps, f_signal, f_value = setup.bus.block(k, true_values)
     f_code = f_signal if setup.bus_code is None else setup.bus_code[f_signal]
@@ -111,6 +135,8 @@ def process_block(setup: RunSetup, k: int, speed: np.ndarray, route_pos: np.ndar
                                gps.t[valid]))
     estimates = setup.feed.block(steps, delivered, f_t, f_code, f_value, gps.steps, gps.t,
                                  gps.lat, gps.lon, gps.valid)
+    if steering is not None:
+        steering.record(k, delivered, estimates[setup.localizers.index(steering.localizer)])
     est_t, dr_x, dr_y, mm_x, mm_y, end_of_map = estimates[0]
     out.log.add(t=steps * dt, route_pos=route_pos, truth_net_x=tr.x, truth_net_y=tr.y,
                 truth_psi=tr.psi, speed=speed[:n], front_wheel_angle=tr.delta,

@@ -4,6 +4,8 @@ SUMO driver. Every random stream of the run is derived here from (scenario, prof
 
 from __future__ import annotations
 
+import dataclasses
+import math
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -14,6 +16,7 @@ from localizer import OnlineLocalizer
 from localizer.registry import LOCALIZERS, make_localizer
 from localizer.signals import SIGNAL_CODES
 from sim.errors import ConfigError
+from sim.loop.estimate_steering import EstimateSteering
 from sim.loop.frame_feed import LocalizerFeed
 from sim.scenario.lane_map import LaneChain, build_lane_chain, route_edges
 from sim.scenario.loading import Scenario
@@ -61,6 +64,7 @@ class RunSetup:
     command_every: int                  # [-] steps between speed commands
     plan_s: float                       # [s] wall time of setting up the truth (the driver's
     #                                     path, or the dynamic world's target and road)
+    steering: EstimateSteering | None = None  # the driver steers on an estimate in the outage
 
 
 def localizer_names(requested: tuple[str, ...]) -> tuple[str, ...]:
@@ -89,13 +93,14 @@ def route_chain(scenario: Scenario, cache_dir: Path | None
 
 def step_budget(scenario: Scenario, speed_profile: SpeedProfile, step_s: float) -> int:
     """An upper bound on the steps the run may take [-]: twice the profile's travel time plus
-    60 s, and in traffic its ``max_wait_s`` (reds, queues), so a stuck ego fails instead of
-    hanging."""
+    60 s, the stops, and in traffic its ``max_wait_s`` (reds, queues), so a stuck ego fails
+    instead of hanging."""
     p = np.linspace(scenario.depart_pos_m, scenario.run_end_m, 2000)
     v = np.maximum(np.interp(p, speed_profile.position_m, speed_profile.speed_mps), 0.5)
     travel_s = float(np.sum(np.diff(p) / v[1:]))
     wait_s = 0.0 if scenario.traffic is None else scenario.traffic.max_wait_s
-    return int((2.0 * travel_s + 60.0 + wait_s) / step_s)
+    standing_s = sum(stop.duration_s for stop in scenario.stops)
+    return int((2.0 * travel_s + 60.0 + wait_s + standing_s) / step_s)
 
 
 def sumo_traffic(scenario: Scenario, net_file: Path, seed: np.random.SeedSequence
@@ -112,6 +117,28 @@ def sumo_traffic(scenario: Scenario, net_file: Path, seed: np.random.SeedSequenc
                        traffic.max_wait_s)
 
 
+def sumo_stops(scenario: Scenario, chain: LaneChain, speed_profile: SpeedProfile,
+               max_decel_mps2: float) -> tuple[tuple[str, int, float, float], ...]:
+    """The scenario's ``[[stop]]`` as SUMO stops: (edge, lane index, lane position [m],
+    duration [s]). A stop on a junction lane, or closer to the departure than the ego can brake,
+    is a :class:`ConfigError` naming the field."""
+    out = []
+    for i, stop in enumerate(scenario.stops):
+        field = f"stop[{i}].at_m"
+        k, pos = chain.lane_at(stop.at_m)
+        lane_id = chain.lane_ids[k]
+        if lane_id.startswith(":"):
+            raise ConfigError(scenario.path, field, f"{stop.at_m:g} m lies on the junction "
+                              f"lane {lane_id}: SUMO stops on normal lanes only")
+        v0 = speed_profile.at(scenario.depart_pos_m)
+        if stop.at_m - scenario.depart_pos_m < v0 * v0 / (2.0 * max_decel_mps2):
+            raise ConfigError(scenario.path, field, f"{stop.at_m:g} m is closer to the "
+                              f"departure than the ego can brake from {v0:.1f} m/s")
+        edge, _, index = lane_id.rpartition("_")
+        out.append((edge, int(index), pos, stop.duration_s))
+    return tuple(out)
+
+
 def build_world(scenario: Scenario, profile: SensorProfile, net_file: Path, chain: LaneChain,
                 speed_profile: SpeedProfile, rng_driver: np.random.Generator
                 ) -> KinematicWorld | DynamicWorld:
@@ -121,9 +148,13 @@ def build_world(scenario: Scenario, profile: SensorProfile, net_file: Path, chai
     rear_axle = vehicle.front_bumper_to_rear_axle_m
     start = scenario.depart_pos_m - rear_axle  # [m] route position of the rear axle
     if profile.world.dynamic:  # the driver steers the car in the time domain, in the loop
-        return DynamicWorld(pursued_path(chain.xy, profile.driver, rng_driver), EXTENSION_M,
-                            start, profile.world.dynamics, PursuitDriver.like(profile.driver),
-                            dt, route_road(net_file, chain.lane_ids))
+        world = DynamicWorld(pursued_path(chain.xy, profile.driver, rng_driver), EXTENSION_M,
+                             start, profile.world.dynamics, PursuitDriver.like(profile.driver),
+                             dt, route_road(net_file, chain.lane_ids))
+        if profile.world.driver_uses_estimate:  # on its estimate it keeps to the centerline
+            world.steer_estimate_along(pursued_path(
+                chain.xy, dataclasses.replace(profile.driver, wander_std_m=0.0), rng_driver))
+        return world
     # The driver's path depends on the map and the planned speeds, not on SUMO: driven once,
     # before the loop.
     plan = drive_path(chain.xy, start, scenario.run_end_m - scenario.depart_pos_m + PLAN_MARGIN_M,
@@ -134,7 +165,9 @@ def build_world(scenario: Scenario, profile: SensorProfile, net_file: Path, chai
 def build_run(scenario: Scenario, profile: SensorProfile, seed: int, cache_dir: Path | None,
               localizers: tuple[str, ...]) -> RunSetup:
     """Set up one run (SUMO not started yet); ``localizers`` as for :func:`localizer_names`."""
-    names = localizer_names(localizers)
+    world_model = profile.world
+    steers = world_model.driver_estimate if world_model.driver_uses_estimate else "dr"
+    names = localizer_names((*localizers, *(() if steers == "dr" else (steers,))))
     net_file, edges, chain = route_chain(scenario, cache_dir)
     dt = profile.step_s
     vehicle = profile.vehicle
@@ -157,13 +190,21 @@ def build_run(scenario: Scenario, profile: SensorProfile, seed: int, cache_dir: 
                                                                  seq.spawn(1)[0])
     driver = SumoDriver(net_file, edges, scenario.lane, scenario.depart_pos_m,
                         speed_profile.at(scenario.depart_pos_m), dt, vehicle.length_m,
-                        vehicle.max_accel_mps2, vehicle.max_decel_mps2, traffic)
+                        vehicle.max_accel_mps2, vehicle.max_decel_mps2, traffic,
+                        sumo_stops(scenario, chain, speed_profile, vehicle.max_decel_mps2))
     sensors = BodySensors(profile.sensor_physics, profile.world.dynamics, vehicle.steering_ratio,
                           dt, rng_gyro, rng_wheel)
+    budget = step_budget(scenario, speed_profile, dt)
+    steering = None
+    if world_model.driver_uses_estimate:
+        delay = max(1, math.ceil(world_model.control_delay_s / dt - 1e-9))  # [steps]
+        steering = EstimateSteering(located[names.index(steers) if steers != "dr" else 0],
+                                    steers == "dr", delay, chain.proj_parameter,
+                                    tuple(chain.xy[len(chain.xy) // 2]), budget + 1)
     return RunSetup(
         scenario, profile, chain, speed_profile, located, names, LocalizerFeed(located), bus,
         None if bus_code.tolist() == list(range(len(bus_code))) else bus_code,
         CanFaultInjector(profile.can_faults, rng_faults) if profile.can_faults.active else None,
         GpsReceiver(profile.gps, chain.proj_parameter, dt, rng_gps, scenario.outage_start_m),
-        world, sensors, driver, step_budget(scenario, speed_profile, dt),
-        max(1, round(SPEED_COMMAND_PERIOD_S / dt)), plan_s)
+        world, sensors, driver, budget, max(1, round(SPEED_COMMAND_PERIOD_S / dt)), plan_s,
+        steering)

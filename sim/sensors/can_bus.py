@@ -1,7 +1,10 @@
 """Synthetic CAN signals as a real log carries them: each signal at its own rate, in its CAN unit,
 with bias, scale-factor error, white noise, quantization (LSB), latency and dropouts.
 
-Per signal: measured = round_to_lsb((1 + scale_error) * true + bias + noise). A frame sampled at
+Per signal: measured = round_to_lsb((1 + scale_error) * true + bias + noise), except that a
+signal marked ``zero_at_rest`` (the wheel speed: no pulses, no speed) reads exactly 0 where its
+true value is 0 — its errors are those of timing pulses, and a standing wheel gives none (the
+draws are taken all the same, so the stream does not shift). A frame sampled at
 step k carries the timestamp of step k + latency steps (its reception time, as a logger stamps
 it) and is delivered to the localizer then; a dropped frame is never delivered.
 """

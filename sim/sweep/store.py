@@ -31,6 +31,7 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pandas as pd
 
 from sim.atomic_files import write_atomic
@@ -259,21 +260,33 @@ def aggregate_table(tidy: pd.DataFrame, columns: list[str], metrics: list[str]) 
     mean's 95 % Student-t interval ``_ci95_low``/``_ci95_high`` (NaN for fewer than 2)."""
     keys = [*columns, "scenario"]
     out = []
-    for key, group in tidy.groupby(keys, sort=False):
-        key = key if isinstance(key, tuple) else (key,)
-        row: dict[str, Any] = dict(zip(keys, key, strict=True))
-        row["seeds"] = len(group)
-        for m in metrics:
-            values = group[m].to_numpy(float)
-            interval = mean_interval(values)
-            row[f"{m}_n"] = interval.n
-            row[f"{m}_mean"] = interval.mean
-            row[f"{m}_std"] = float(pd.Series(values).std())
-            row[f"{m}_p95"] = float(pd.Series(values).quantile(0.95))
-            row[f"{m}_ci95_low"] = interval.low
-            row[f"{m}_ci95_high"] = interval.high
-        out.append(row)
+    with np.errstate(invalid="ignore"):  # std of inf values (never left its lane) is NaN
+        for key, group in tidy.groupby(keys, sort=False):
+            out.append(_aggregate_row(keys, key, group, metrics))
     return pd.DataFrame(out)
+
+
+def _aggregate_row(keys: list[str], key: Any, group: pd.DataFrame,
+                   metrics: list[str]) -> dict[str, Any]:
+    """One row of :func:`aggregate_table`: a grid point and scenario's statistics."""
+    key = key if isinstance(key, tuple) else (key,)
+    row: dict[str, Any] = dict(zip(keys, key, strict=True))
+    row["seeds"] = len(group)
+    for m in metrics:
+        values = group[m].to_numpy(float)
+        series = pd.Series(values)
+        interval = mean_interval(values)
+        # inf (e.g. "never left its lane") is a value, not a missing one: the mean is inf, no
+        # interval, and the p95 does not interpolate between inf and a number
+        infinite = bool(np.isinf(values).any())
+        row[f"{m}_n"] = int(series.notna().sum())
+        row[f"{m}_mean"] = float(series.mean()) if infinite else interval.mean
+        row[f"{m}_std"] = float(series.std())
+        row[f"{m}_p95"] = float(series.quantile(0.95, interpolation="higher" if infinite
+                                                else "linear"))
+        row[f"{m}_ci95_low"] = math.nan if infinite else interval.low
+        row[f"{m}_ci95_high"] = math.nan if infinite else interval.high
+    return row
 
 
 def failures_table(folder: SweepFolder, specs: list[RunSpec]) -> pd.DataFrame:

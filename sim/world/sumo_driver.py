@@ -27,6 +27,9 @@ SPEED_MODE_PROFILE = 6
 # Speed mode 31 = every safety check on: in traffic the profile is the ego's desired speed
 # (setMaxSpeed) and SUMO brakes for leaders, right of way and red lights.
 SPEED_MODE_TRAFFIC = 31
+# With stops: 7 = also regard the safe speed, which brakes for a stop ahead (setStop); the
+# profile's speed is otherwise forced as with 6 (same speeds measured on four_way/left_turn).
+SPEED_MODE_STOPS = 7
 LANE_CHANGE_MODE_NONE = 0  # no lane change at all: the lane chain is fixed
 
 _running_here = False  # libsumo holds one simulation per process
@@ -98,9 +101,14 @@ class SumoDriver:
     def __init__(self, net_file: Path, edges: tuple[str, ...], lane: int, depart_pos_m: float,
                  depart_speed_mps: float, step_s: float, length_m: float,
                  max_accel_mps2: float, max_decel_mps2: float,
-                 traffic: SumoTraffic | None = None) -> None:
+                 traffic: SumoTraffic | None = None,
+                 stops: tuple[tuple[str, int, float, float], ...] = ()) -> None:
+        """``traffic``: the other vehicles (None: the ego alone, its speed forced); ``stops``:
+        (edge, lane index, position on the lane [m], duration [s]) where the ego halts with its
+        front bumper, in route order (SUMO's ``vehicle.setStop``)."""
         self.net_file = Path(net_file)
         self.traffic = traffic
+        self.stops = tuple(stops)
         self.depart_pos_m = depart_pos_m
         self.step_s = step_s
         self._tmp = tempfile.TemporaryDirectory(prefix="arcloc-")
@@ -152,11 +160,19 @@ class SumoDriver:
             raise ScenarioRunError(f"SUMO did not insert the ego {when}: {reason}")
         libsumo.vehicle.setLaneChangeMode(EGO, LANE_CHANGE_MODE_NONE)
         if self.traffic is None:
-            libsumo.vehicle.setSpeedMode(EGO, SPEED_MODE_PROFILE)
-        else:
+            libsumo.vehicle.setSpeedMode(EGO, SPEED_MODE_STOPS if self.stops
+                                         else SPEED_MODE_PROFILE)
+        else:  # every check on: it brakes for its stops too
             libsumo.vehicle.setSpeedMode(EGO, SPEED_MODE_TRAFFIC)
             self.set_target_speed(self._initial_speed)  # its desired speed from the start
             self.speed_commands.append((-1, self._initial_speed))
+        for edge, lane, pos, duration in self.stops:
+            try:
+                libsumo.vehicle.setStop(EGO, edge, pos=pos, laneIndex=lane, duration=duration)
+            except libsumo.TraCIException as exc:
+                self._close_and_read_error()
+                raise ScenarioRunError(f"SUMO refused the stop at {pos:g} m on lane "
+                                       f"{edge}_{lane}: {exc}") from None
 
     def set_target_speed(self, speed_mps: float) -> bool:
         """Command the ego's speed [m/s]; SUMO reaches it within the vType's accel limits (in
