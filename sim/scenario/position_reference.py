@@ -87,11 +87,23 @@ def resolve_reference(ref: Reference, route: BuiltRoute) -> float:
     return (lane.start_m if ref.anchor == "start" else lane.end_m) + ref.offset_m
 
 
-def _unknown_junction(node_id: str, route: BuiltRoute) -> str:
+def _net_of(route: BuiltRoute) -> Any | None:
+    """The route's net, for the candidates of an error message; None if it cannot be read
+    (the message then names the route's own junctions, lanes and edges only)."""
     from sim.scenario.lane_map import read_net
 
-    net = read_net(route.net_file)
+    try:
+        return read_net(route.net_file)
+    except (OSError, ValueError, SyntaxError):
+        return None
+
+
+def _unknown_junction(node_id: str, route: BuiltRoute) -> str:
+    net = _net_of(route)
     on_route = [j.node_id for j in route.junctions]
+    if net is None:
+        return (f"no junction {node_id!r} on the route" + _nearest(node_id, on_route)
+                + f"; it passes {', '.join(on_route) or 'no junction'}")
     if not net.hasNode(node_id):
         return (f"no junction {node_id!r} in the net"
                 + _nearest(node_id, on_route + [n.getID() for n in net.getNodes()])
@@ -101,11 +113,10 @@ def _unknown_junction(node_id: str, route: BuiltRoute) -> str:
 
 
 def _unknown_lane_or_edge(kind: str, target: str, route: BuiltRoute) -> str:
-    from sim.scenario.lane_map import read_net
-
-    net = read_net(route.net_file)
+    net = _net_of(route)
     ids = [ln.lane_id for ln in route.lanes] if kind == "lane" else list(route.edges)
-    exists = _has_lane(net, target) if kind == "lane" else net.hasEdge(target)
+    exists = net is not None and (_has_lane(net, target) if kind == "lane"
+                                  else net.hasEdge(target))
     if exists:
         return f"{kind} {target!r} is not on the route; its {kind}s: {', '.join(ids)}"
     return (f"no {kind} {target!r} in the net" + _nearest(target, ids)
