@@ -20,6 +20,11 @@ from localizer.signals import ALL_SIGNALS, STEERING_WHEEL_ANGLE, YAW_RATE
 HEADING_SOURCES = ("yaw_rate", "steering")
 """``yaw_rate``: ψ from the integrated gyro yaw rate (the paper). ``steering``: ψ̇ = v·tan(δ)/l."""
 
+ROUTE_MODES = ("known", "unknown")
+"""``known``: the map is the route's lane chain (the paper). ``unknown``: the map is the lane
+graph of the whole net and the localizers match onto it branch by branch
+(:class:`localizer.BranchEstimator`)."""
+
 BETWEEN_BATCHES_MODES = ("dead_reckoning", "along_map")
 """Estimate inside a batch: ``dead_reckoning`` = last matched point + DR displacement since
 (the paper); ``along_map`` = last matched point advanced along the map by the arc length so far."""
@@ -127,6 +132,38 @@ class LocalizerConfig:
     correction_rate: float = _field(0.5, "-", above=0.0, maximum=10.0)
     """A correction is applied gradually, at most this × the distance travelled per batch
     (≤ 1 keeps the matched point moving forward, without jumps) [-]."""
+
+    # --- the route (last, so that the fields above keep their order).
+    route: str = _field("known", choices=ROUTE_MODES)
+    """One of :data:`ROUTE_MODES`; ``unknown`` needs a lane graph (every localizer then runs
+    the multi-hypothesis branch matcher on it)."""
+
+    # --- BranchEstimator (multi-hypothesis arc length on the lane graph); ignored by the others.
+    branch_heading_std_rad: float = _field(0.06, "rad", above=0.0, maximum=3.0)
+    """Standard deviation of the DR heading change over ``branch_window_m`` against a branch's
+    map heading change (driver, gyro noise and bias over the window) [rad]."""
+    branch_lateral_std_m: float = _field(0.8, "m", above=0.0, maximum=100.0)
+    """Standard deviation of the DR displacement across a branch over ``branch_window_m``
+    (driver wander, DR drift) [m]."""
+    branch_window_m: float = _field(20.0, "m", above=0.0, maximum=1000.0)
+    """Travel over which the heading change and the lateral displacement are compared [m]."""
+    branch_commit_cost: float = _field(9.0, "-", above=0.0, maximum=1e6)
+    """A branch is committed once every hypothesis on another lane costs this much more than
+    the best (a log-likelihood ratio ×2: 9 ≈ 3σ); until then the branch is ambiguous [-]."""
+    branch_prune_cost: float = _field(40.0, "-", above=0.0, maximum=1e6)
+    """Hypotheses costing this much more than the best are dropped [-]."""
+    branch_max_hypotheses: int = _field(24, "-", minimum=1, maximum=10_000)
+    """At most this many hypotheses are kept (the cheapest) [-]."""
+    branch_start_radius_m: float = _field(5.0, "m", above=0.0, maximum=100.0)
+    """Lanes within this distance of the last fix (and within 45° of ψ0) start a hypothesis;
+    the nearest lane always does [m]."""
+    branch_start_std_m: float = _field(1.0, "m", above=0.0, maximum=100.0)
+    """Standard deviation of the last fix across the lane (prior of the starting lanes) [m]."""
+    lane_change_cost: float = _field(6.0, "-", minimum=0.0, maximum=1e6)
+    """Prior cost of one lane change [-]."""
+    lane_change_spacing_m: float = _field(4.0, "m", above=0.0, maximum=1e6)
+    """A hypothesis on a lane with neighbours spawns a lane-change hypothesis every this many
+    metres of travel [m]."""
 
     def __post_init__(self) -> None:
         validate_config(self)

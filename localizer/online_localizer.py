@@ -30,6 +30,7 @@ from typing import ClassVar
 
 import numpy as np
 
+from localizer.branch_estimator import BranchEstimator
 from localizer.config import LocalizerConfig
 from localizer.dead_reckoning import DeadReckoner
 from localizer.estimate import Estimate, FrameEstimates
@@ -47,6 +48,7 @@ from localizer.frame_arrays import (
 from localizer.frame_block import codes_are_valid
 from localizer.gnss_phase import GnssPhase
 from localizer.kinematics import wrap_heading
+from localizer.lane_graph import LaneGraph
 from localizer.outage_phase import OutagePhase
 from localizer.outage_start import OutageStart
 from localizer.signals import CanFrame, GpsFix
@@ -72,6 +74,10 @@ class OnlineLocalizer:
     :param lane_map_lat: lane centerline latitudes [deg], in travel order.
     :param lane_map_lon: lane centerline longitudes [deg], same length.
     :param config: parameters; defaults to :class:`LocalizerConfig()`.
+    :param lane_graph: every lane of the net (:class:`LaneGraph`), needed with
+        ``config.route = "unknown"``: the estimator is then the branch matcher on it
+        (:class:`BranchEstimator`) and the lane map above serves only the GNSS phase (the
+        heading fallback of a standing car). Ignored on a known route.
 
     Attributes, read without allocation: ``t`` [s], ``phase``, ``dr_x``, ``dr_y``, ``mm_x``,
     ``mm_y`` [m] (NaN before the outage), ``end_of_map``, ``batch_count``; from the outage start
@@ -105,6 +111,7 @@ class OnlineLocalizer:
         lane_map_lat: Sequence[float],
         lane_map_lon: Sequence[float],
         config: LocalizerConfig | None = None,
+        lane_graph: LaneGraph | None = None,
     ) -> None:
         lat = np.array(lane_map_lat, dtype=float)
         lon = np.array(lane_map_lon, dtype=float)
@@ -113,7 +120,7 @@ class OnlineLocalizer:
         if not (np.all(np.isfinite(lat)) and np.all(np.isfinite(lon))):
             raise ValueError("lane map: coordinates must be finite")
         self.config = config if config is not None else LocalizerConfig()
-        self.estimator: Estimator = self.estimator_class(self.config)
+        self.estimator: Estimator = self._new_estimator(lat, lon, lane_graph)
         self.gnss = GnssPhase(lat, lon, self.config, self.estimator.uses_odometer)
         self.outage_phase: OutagePhase | None = None
         self._active: GnssPhase | OutagePhase = self.gnss
@@ -276,6 +283,21 @@ class OnlineLocalizer:
         )
 
     # ------------------------------------------------------------------ internals
+
+    def _new_estimator(self, lat: np.ndarray, lon: np.ndarray, graph: LaneGraph | None
+                       ) -> Estimator:
+        """The localizer's estimator; with ``route = "unknown"`` the branch matcher on
+        ``graph`` whatever the localizer (a known-lane estimator cannot know the lane)."""
+        cls = self.estimator_class
+        if self.config.route == "unknown":
+            if graph is None:
+                raise ValueError('route = "unknown" needs a lane graph (lane_graph=...)')
+            cls = cls if getattr(cls, "uses_graph", False) else BranchEstimator
+        if getattr(cls, "uses_graph", False):
+            if graph is None or self.config.route == "known":
+                graph = LaneGraph.single_lane(lat, lon)  # the known route: one lane
+            return cls(self.config, graph)
+        return cls(self.config)
 
     def _row(self) -> tuple:
         return self._active.row()

@@ -11,8 +11,10 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 from localizer.arc_length_localizer import ArcLengthLocalizer
+from localizer.branch_localizer import BranchLocalizer
 from localizer.config import LocalizerConfig
 from localizer.heading_profile_localizer import HeadingProfileLocalizer
+from localizer.lane_graph import LaneGraph
 from localizer.online_localizer import OnlineLocalizer
 from localizer.projection_localizer import ProjectionLocalizer
 
@@ -20,6 +22,7 @@ LOCALIZERS: dict[str, type[OnlineLocalizer]] = {
     "arc_length": ArcLengthLocalizer,
     "heading_profile": HeadingProfileLocalizer,
     "projection": ProjectionLocalizer,
+    "branch": BranchLocalizer,
 }
 """Name → class, in table order (the paper's first)."""
 
@@ -32,8 +35,10 @@ def make_localizer(
     lane_map_lat: Sequence[float],
     lane_map_lon: Sequence[float],
     config: LocalizerConfig | None = None,
+    lane_graph: LaneGraph | None = None,
 ) -> OnlineLocalizer:
-    """A new localizer of kind ``name`` (a key of :data:`LOCALIZERS`) for one drive.
+    """A new localizer of kind ``name`` (a key of :data:`LOCALIZERS`) for one drive;
+    ``lane_graph`` (every lane of the net) is needed with ``config.route = "unknown"``.
 
     :raises ValueError: for an unknown name (the message lists the known ones).
     """
@@ -41,4 +46,4 @@ def make_localizer(
         cls = LOCALIZERS[name]
     except KeyError:
         raise ValueError(f"unknown localizer {name!r}; known: {', '.join(LOCALIZERS)}") from None
-    return cls(lane_map_lat, lane_map_lon, config)
+    return cls(lane_map_lat, lane_map_lon, config, lane_graph)

@@ -1,0 +1,272 @@
+"""The multi-hypothesis arc-length matcher: the paper's arc-length matching when the route is
+unknown (a :class:`~localizer.estimator.BatchEstimator` on a :class:`LaneGraph`).
+
+At the outage start every lane near the last fix (heading within 45° of ψ0) starts a
+hypothesis. Each batch moves every hypothesis's matched point along its path by the batch's DR
+arc length (:class:`ArcLengthMatcher`, as on a known lane); a path about to end grows by its
+lane's successors, one hypothesis per successor at a fork; every ``lane_change_spacing_m`` a
+hypothesis on a lane with neighbours also spawns one continuing on each neighbour (a lane
+change, at a prior cost). Each batch adds to a hypothesis's cost, per metre travelled:
+
+* ``(r_ψ / branch_heading_std_rad)²``, r_ψ = the DR heading change over the last
+  ``branch_window_m`` minus the path's map heading change over the same arc length;
+* ``(r_n / σ_n)²``, r_n = the DR position's offset across the path from the matched point minus
+  that offset at the outage start (the driver keeps his lateral position), with
+  σ_n² = ``branch_lateral_std_m``² + (0.01 · distance)² (the DR's heading drift).
+
+Hypotheses more than ``branch_prune_cost`` above the best, beyond ``branch_max_hypotheses``, or
+duplicating a cheaper one (same lanes ahead, same place) are dropped. The estimate is the best
+hypothesis's point. The branch is *committed* once every hypothesis on another lane costs at
+least ``branch_commit_cost`` more; before that it is ambiguous (``committed_lane`` is "").
+"""
+
+from __future__ import annotations
+
+import bisect
+import math
+
+import numpy as np
+
+from localizer.branch_hypothesis import Hypothesis, changed_lane, extended, started, wrap_pi
+from localizer.config import LocalizerConfig
+from localizer.estimator import BatchEnds
+from localizer.lane_graph import LaneGraph, LocalLane, local_lanes
+from localizer.outage_start import OutageStart
+from localizer.polyline import project_point
+
+START_HEADING_TOLERANCE_RAD = math.radians(45.0)
+"""A lane starts a hypothesis only if its heading at the last fix is within this of ψ0."""
+LATERAL_DRIFT_PER_M = 0.01
+"""Growth of the DR's cross-track uncertainty with distance [m/m] (≈ 0.6° of heading error)."""
+GROW_AHEAD_M = 40.0
+"""A path is extended when less than this lies ahead of its matched point [m]."""
+
+BRANCH_LOG_FIELDS = ("t", "distance_m", "best_lane", "committed_lane", "hypotheses", "margin")
+"""Columns of :attr:`BranchEstimator.branch_log`, one row per batch end."""
+
+
+class BranchEstimator:
+    """Multi-hypothesis arc-length matching on a lane graph (a batch estimator).
+
+    Attributes: ``hypotheses`` (the live ones, cheapest first), ``best`` (the estimate's),
+    ``committed_lane`` (lane id, "" while ambiguous), ``branch_log`` (per batch end: t [s],
+    DR distance [m], the best hypothesis's lane, the committed lane, the number of hypotheses,
+    the cost margin to the best rival on another lane), ``graph`` (:class:`LaneGraph`).
+    """
+
+    batched = True
+    uses_odometer = False
+    uses_graph = True
+
+    def __init__(self, config: LocalizerConfig, graph: LaneGraph) -> None:
+        self.config = config
+        self.graph = graph
+        self.lanes: list[LocalLane | None] = []
+        self.hypotheses: list[Hypothesis] = []
+        self.committed_lane = ""
+        self.branch_log: list[tuple[float, float, str, str, int, float]] = []
+        self._dr: list[tuple[float, float, float, float]] = []  # (distance, x, y, psi)
+        self._dr_distance: list[float] = []
+        self._psi0 = math.nan
+
+    # ------------------------------------------------------------------ state
+
+    @property
+    def best(self) -> Hypothesis:
+        return self.hypotheses[0]
+
+    @property
+    def matcher(self):
+        """The best hypothesis's :class:`ArcLengthMatcher` (None before the outage)."""
+        return self.hypotheses[0].matcher if self.hypotheses else None
+
+    @property
+    def end_of_map(self) -> bool:
+        """The best hypothesis's matched point reached the end of its path (a dead end)."""
+        return bool(self.hypotheses) and self.best.matcher.end_of_map
+
+    @property
+    def best_lane(self) -> str:
+        """Lane id of the best hypothesis's matched point ("" before the outage)."""
+        return self.graph.lane_ids[self.best.lane] if self.hypotheses else ""
+
+    # ------------------------------------------------------------------ estimator API
+
+    def start(self, outage: OutageStart) -> tuple[float, float]:
+        """Hypotheses on every lane near the last fix; the first matched point (x, y) [m]."""
+        self.lanes = local_lanes(self.graph, outage.tangent_plane)
+        self._psi0 = outage.heading_rad
+        self.hypotheses = self._starting_hypotheses(outage.heading_rad)
+        if not self.hypotheses:
+            raise ValueError("lane graph: no lane has a usable shape")
+        for h in self.hypotheses:
+            h.theta = h.heading_at(h.s, 0.5 * self.config.heading_smoothing_m)
+        self._grow(0.0)
+        self._update_commitment()
+        best = self.best.matcher
+        return best.x, best.y
+
+    def place(
+        self, start_m: float, ends: BatchEnds
+    ) -> tuple[list[float | None], list[float | None], list[bool]]:
+        """The best hypothesis's matched point after each batch (None where it began past the
+        end of its path) and ``end_of_map`` after each."""
+        xs: list[float | None] = []
+        ys: list[float | None] = []
+        past: list[bool] = []
+        before = start_m
+        for k, d in enumerate(ends.distance_m):
+            was_past = self.end_of_map
+            self._step(d - before, d, ends.x[k], ends.y[k], ends.psi[k], ends.t[k])
+            before = d
+            best = self.best.matcher
+            xs.append(None if was_past else best.x)
+            ys.append(None if was_past else best.y)
+            past.append(best.end_of_map)
+        return xs, ys, past
+
+    def lookahead(self, s_m: float) -> tuple[float, float]:
+        """The best hypothesis's point advanced by ``s_m`` [m] along its path (not moving)."""
+        return self.best.matcher.lookahead(s_m)
+
+    # ------------------------------------------------------------------ one batch
+
+    def _step(self, length_m: float, d: float, x: float, y: float, psi: float, t: float) -> None:
+        if not length_m >= 0.0:
+            raise ValueError(f"batch arc length must be >= 0 and finite, got {length_m!r}")
+        self._grow(length_m)
+        for h in self.hypotheses:
+            h.matcher.advance(length_m)
+        self._dr.append((d, x, y, psi))
+        self._dr_distance.append(d)
+        if length_m > 0.0:
+            self._spawn_lane_changes(d)
+        half = 0.5 * self.config.heading_smoothing_m
+        for h in self.hypotheses:
+            h.theta += wrap_pi(h.heading_at(h.s, half) - h.theta)
+            h.history.append((h.matcher.x, h.matcher.y, h.theta))
+            if length_m > 0.0:
+                h.cost += length_m * self._misfit(h, d, x, y, psi)
+        self._trim_history(d)
+        self._prune()
+        margin = self._update_commitment()
+        self.branch_log.append((t, d, self.best_lane, self.committed_lane,
+                                len(self.hypotheses), margin))
+
+    def _misfit(self, h: Hypothesis, d: float, x: float, y: float, psi: float) -> float:
+        """The batch's squared, normalized residuals per metre [1/m] (see the module)."""
+        cfg = self.config
+        j = bisect.bisect_left(self._dr_distance, d - cfg.branch_window_m)
+        j = min(j, len(self._dr) - 1)
+        _dj, _xj, _yj, psi_j = self._dr[j]
+        theta_j = h.history[j][2]
+        r_psi = (psi - psi_j) - (h.theta - theta_j)
+        c, s = math.cos(h.theta), math.sin(h.theta)
+        cross = -(x - h.matcher.x) * s + (y - h.matcher.y) * c
+        r_n = cross - h.start_cross_m
+        var_n = cfg.branch_lateral_std_m ** 2 + (LATERAL_DRIFT_PER_M * d) ** 2
+        return (r_psi / cfg.branch_heading_std_rad) ** 2 + r_n * r_n / var_n
+
+    def _trim_history(self, d: float) -> None:
+        """Forget DR states older than the window (keeping one before it)."""
+        j = bisect.bisect_left(self._dr_distance, d - self.config.branch_window_m) - 1
+        if j > 64:  # trim in chunks: the lists are copied on forks
+            del self._dr[:j], self._dr_distance[:j]
+            for h in self.hypotheses:
+                del h.history[:j]
+
+    # ------------------------------------------------------------------ hypotheses
+
+    def _starting_hypotheses(self, psi0: float) -> list[Hypothesis]:
+        cfg = self.config
+        found = []
+        for i, lane in enumerate(self.lanes):
+            if lane is None:
+                continue
+            k, u, distance = project_point(lane.xy, 0.0, 0.0)
+            dx, dy = lane.xy[k + 1] - lane.xy[k]
+            heading_gap = abs(wrap_pi(math.atan2(dy, dx) - psi0))
+            found.append((distance, heading_gap, i, k, u))
+        if not found:
+            return []
+        nearest = min(found)[2]
+        out = []
+        for distance, gap, i, _k, _u in found:
+            if i != nearest and (distance > cfg.branch_start_radius_m
+                                 or gap > START_HEADING_TOLERANCE_RAD):
+                continue
+            h = started(i, self.lanes[i], 0.0, 0.0, (distance / cfg.branch_start_std_m) ** 2)
+            th = h.heading_at(h.s, 0.5 * cfg.heading_smoothing_m)
+            # the fix (the origin) across the lane from its matched point, left positive
+            h.start_cross_m = h.matcher.x * math.sin(th) - h.matcher.y * math.cos(th)
+            out.append(h)
+        out.sort(key=lambda h: h.cost)
+        return out
+
+    def _grow(self, length_m: float) -> None:
+        """Extend every path with less than the batch plus :data:`GROW_AHEAD_M` ahead by its
+        last lane's successors (one hypothesis per successor)."""
+        grown: list[Hypothesis] = []
+        pending = list(self.hypotheses)
+        while pending:
+            h = pending.pop(0)
+            nxt = self.graph.successors[h.lanes[-1]]
+            if h.remaining_m >= length_m + GROW_AHEAD_M or not nxt or len(h.lanes) > 10_000:
+                grown.append(h)
+                continue
+            pending[:0] = [extended(h, j, self.lanes[j]) for j in nxt]
+        self.hypotheses = grown
+
+    def _spawn_lane_changes(self, d: float) -> None:
+        cfg = self.config
+        children = []
+        for h in self.hypotheses:
+            if d - h.last_lane_change_m < cfg.lane_change_spacing_m:
+                continue
+            lane = h.lane
+            neighbours = self.graph.neighbours_of(lane)
+            if not neighbours:
+                continue
+            h.last_lane_change_m = d
+            for j in neighbours:
+                if self.lanes[j] is not None:
+                    children.append(changed_lane(h, j, self.lanes[j], cfg.lane_change_cost, d))
+        if children:
+            self.hypotheses.extend(children)
+            self._grow(0.0)
+
+    def _prune(self) -> None:
+        cfg = self.config
+        hyps = sorted(self.hypotheses, key=lambda h: h.cost)
+        floor = hyps[0].cost
+        kept: list[Hypothesis] = []
+        seen: set = set()
+        for h in hyps:
+            if h.cost - floor > cfg.branch_prune_cost:
+                break
+            k = h.lane_position()
+            key = (tuple(h.lanes[k:]), round(h.s - (h.lane_end_m[k - 1] if k else 0.0)))
+            if key in seen:
+                continue
+            seen.add(key)
+            kept.append(h)
+            if len(kept) >= cfg.branch_max_hypotheses:
+                break
+        self.hypotheses = kept
+
+    def _update_commitment(self) -> float:
+        """Set ``committed_lane``; the cost margin to the cheapest rival on another lane
+        (inf without one)."""
+        best_lane = self.best.lane
+        rival = next((h.cost for h in self.hypotheses[1:] if h.lane != best_lane), math.inf)
+        margin = rival - self.best.cost
+        ambiguous = margin < self.config.branch_commit_cost
+        self.committed_lane = "" if ambiguous else self.graph.lane_ids[best_lane]
+        return margin
+
+    def branch_columns(self) -> dict[str, np.ndarray]:
+        """:attr:`branch_log` as arrays, one per :data:`BRANCH_LOG_FIELDS`."""
+        cols = list(zip(*self.branch_log, strict=True)) if self.branch_log else [()] * 6
+        kinds = (float, float, object, object, int, float)
+        return {name: np.array(col, dtype=kind)
+                for name, col, kind in zip(BRANCH_LOG_FIELDS, cols, kinds, strict=True)}
