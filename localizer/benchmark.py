@@ -11,6 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from localizer.config import LocalizerConfig
+from localizer.lane_graph import LaneGraph
 from localizer.registry import LOCALIZERS, make_localizer
 
 
@@ -66,16 +67,18 @@ def localizer_cost_per_step(
     names: Iterable[str] | None = None,
     block_steps: int = 500,
     rounds: int = 5,
+    lane_graph: LaneGraph | None = None,
 ) -> dict[str, float]:
     """µs per step of each localizer (``names``, default all of :data:`LOCALIZERS`) over the
     whole drive, a fresh localizer per round, the best of ``rounds`` (rounds alternate between
-    the localizers, so a busy machine affects them alike)."""
+    the localizers, so a busy machine affects them alike); ``lane_graph`` is the map with
+    ``config.route = "unknown"``."""
     blocks = drive.blocks(block_steps)
     names = list(LOCALIZERS if names is None else names)
     best = dict.fromkeys(names, float("inf"))
     for _ in range(rounds):
         for name in names:
-            loc = make_localizer(name, drive.lane_lat, drive.lane_lon, config)
+            loc = make_localizer(name, drive.lane_lat, drive.lane_lon, config, lane_graph)
             t0 = time.perf_counter()
             for block in blocks:
                 loc.feed_block(*block)

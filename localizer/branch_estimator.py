@@ -10,9 +10,11 @@ change, at a prior cost). Each batch adds to a hypothesis's cost, per metre trav
 
 * ``(r_ψ / branch_heading_std_rad)²``, r_ψ = the DR heading change over the last
   ``branch_window_m`` minus the path's map heading change over the same arc length;
-* ``(r_n / σ_n)²``, r_n = the DR position's offset across the path from the matched point minus
-  that offset at the outage start (the driver keeps his lateral position), with
-  σ_n² = ``branch_lateral_std_m``² + (0.01 · distance)² (the DR's heading drift).
+* ``(r_n / σ_n)²``, r_n = the DR's lateral position across the path minus the last fix's
+  offset from it (the driver keeps his lateral position); the lateral position integrates
+  sin(ψ_DR − θ_map − δ) over the arc length, δ the DR-minus-map heading averaged over
+  :data:`HEADING_OFFSET_LENGTH_M` (the ψ0 error and the gyro drift, which would otherwise look
+  like a lane change); σ_n² = ``branch_lateral_std_m``² + (0.005 · distance)².
 
 Hypotheses more than ``branch_prune_cost`` above the best, beyond ``branch_max_hypotheses``, or
 duplicating a cheaper one (same lanes ahead, same place) are dropped. The estimate is the best
@@ -36,8 +38,11 @@ from localizer.polyline import project_point
 
 START_HEADING_TOLERANCE_RAD = math.radians(45.0)
 """A lane starts a hypothesis only if its heading at the last fix is within this of ψ0."""
-LATERAL_DRIFT_PER_M = 0.01
-"""Growth of the DR's cross-track uncertainty with distance [m/m] (≈ 0.6° of heading error)."""
+LATERAL_DRIFT_PER_M = 0.005
+"""Growth of the lateral position's uncertainty with distance [m/m] (what the heading
+offset's average leaves)."""
+HEADING_OFFSET_LENGTH_M = 80.0
+"""Travel over which the DR-minus-path heading is averaged into its slow part [m]."""
 GROW_AHEAD_M = 40.0
 """A path is extended when less than this lies ahead of its matched point [m]."""
 
@@ -99,8 +104,9 @@ class BranchEstimator:
         self.hypotheses = self._starting_hypotheses(outage.heading_rad)
         if not self.hypotheses:
             raise ValueError("lane graph: no lane has a usable shape")
-        for h in self.hypotheses:
-            h.theta = h.heading_at(h.s, 0.5 * self.config.heading_smoothing_m)
+        for h in self.hypotheses:  # unwrapped from ψ0, so that ψ_DR - θ stays near 0
+            th = h.heading_at(h.s, 0.5 * self.config.heading_smoothing_m)
+            h.theta = outage.heading_rad - wrap_pi(outage.heading_rad - th)
         self._grow(0.0)
         self._update_commitment()
         best = self.best.matcher
@@ -146,14 +152,14 @@ class BranchEstimator:
             h.theta += wrap_pi(h.heading_at(h.s, half) - h.theta)
             h.history.append((h.matcher.x, h.matcher.y, h.theta))
             if length_m > 0.0:
-                h.cost += length_m * self._misfit(h, d, x, y, psi)
+                h.cost += length_m * self._misfit(h, d, length_m, psi)
         self._trim_history(d)
         self._prune()
         margin = self._update_commitment()
         self.branch_log.append((t, d, self.best_lane, self.committed_lane,
                                 len(self.hypotheses), margin))
 
-    def _misfit(self, h: Hypothesis, d: float, x: float, y: float, psi: float) -> float:
+    def _misfit(self, h: Hypothesis, d: float, length_m: float, psi: float) -> float:
         """The batch's squared, normalized residuals per metre [1/m] (see the module)."""
         cfg = self.config
         j = bisect.bisect_left(self._dr_distance, d - cfg.branch_window_m)
@@ -161,9 +167,11 @@ class BranchEstimator:
         _dj, _xj, _yj, psi_j = self._dr[j]
         theta_j = h.history[j][2]
         r_psi = (psi - psi_j) - (h.theta - theta_j)
-        c, s = math.cos(h.theta), math.sin(h.theta)
-        cross = -(x - h.matcher.x) * s + (y - h.matcher.y) * c
-        r_n = cross - h.start_cross_m
+        # lateral: the heading difference to the path less its slow part, integrated
+        e = psi - h.theta
+        h.heading_offset += min(length_m / HEADING_OFFSET_LENGTH_M, 1.0) * (e - h.heading_offset)
+        h.lateral_m += length_m * math.sin(e - h.heading_offset)
+        r_n = h.lateral_m - h.start_cross_m
         var_n = cfg.branch_lateral_std_m ** 2 + (LATERAL_DRIFT_PER_M * d) ** 2
         return (r_psi / cfg.branch_heading_std_rad) ** 2 + r_n * r_n / var_n
 
@@ -198,7 +206,9 @@ class BranchEstimator:
             h = started(i, self.lanes[i], 0.0, 0.0, (distance / cfg.branch_start_std_m) ** 2)
             th = h.heading_at(h.s, 0.5 * cfg.heading_smoothing_m)
             # the fix (the origin) across the lane from its matched point, left positive
-            h.start_cross_m = h.matcher.x * math.sin(th) - h.matcher.y * math.cos(th)
+            h.start_cross_m = h.lateral_m = (h.matcher.x * math.sin(th)
+                                             - h.matcher.y * math.cos(th))
+            h.heading_offset = wrap_pi(psi0 - th)  # the initial misalignment
             out.append(h)
         out.sort(key=lambda h: h.cost)
         return out

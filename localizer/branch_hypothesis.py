@@ -47,7 +47,12 @@ class Hypothesis:
     lane_changes: int = 0
     start_cross_m: float = math.nan
     """The last fix's offset across the path at the outage start (left positive) [m]: the
-    driver keeps it, so the DR's offset from the matched point is compared with it."""
+    driver keeps it, so the DR's lateral position on the path is compared with it."""
+    lateral_m: float = math.nan
+    """The DR's lateral position across the path (left positive) [m], integrated from the
+    heading difference to the path less its slow part (the DR's heading error)."""
+    heading_offset: float = 0.0
+    """The slow part of DR heading minus path heading (ψ0 error, bias drift) [rad]."""
 
     @property
     def s(self) -> float:
@@ -95,14 +100,15 @@ def extended(h: Hypothesis, lane_index: int, lane: LocalLane | None, join_gap_m:
         matcher = _moved_matcher(h.matcher, h.matcher.vertices_xy)
         return Hypothesis([*h.lanes, lane_index], [*h.lane_end_m, h.lane_end_m[-1]], matcher,
                           h.cost, h.theta, list(h.history), h.last_lane_change_m, h.lane_changes,
-                          h.start_cross_m)
+                          h.start_cross_m, h.lateral_m, h.heading_offset)
     old = h.matcher.vertices_xy
     start = 1 if math.hypot(*(lane.xy[0] - old[-1])) < 1e-6 else 0
     poly = np.vstack((old, lane.xy[start:]))
     matcher = _moved_matcher(h.matcher, poly)
     end = matcher.total_length_m
     return Hypothesis([*h.lanes, lane_index], [*h.lane_end_m, end], matcher, h.cost, h.theta,
-                      list(h.history), h.last_lane_change_m, h.lane_changes, h.start_cross_m)
+                      list(h.history), h.last_lane_change_m, h.lane_changes, h.start_cross_m,
+                      h.lateral_m, h.heading_offset)
 
 
 def _moved_matcher(old: ArcLengthMatcher, poly: np.ndarray) -> ArcLengthMatcher:
@@ -133,5 +139,8 @@ def changed_lane(h: Hypothesis, lane_index: int, lane: LocalLane, cost: float,
     displacement the DR must make) and adding ``cost``."""
     matcher = ArcLengthMatcher(lane.xy)
     matcher.start(h.matcher.x, h.matcher.y)
+    c, s = math.cos(h.theta), math.sin(h.theta)
+    shift = -(matcher.x - h.matcher.x) * s + (matcher.y - h.matcher.y) * c  # new lane's, left +
     return Hypothesis([lane_index], [matcher.total_length_m], matcher, h.cost + cost, h.theta,
-                      list(h.history), distance_m, h.lane_changes + 1, h.start_cross_m)
+                      list(h.history), distance_m, h.lane_changes + 1, h.start_cross_m,
+                      h.lateral_m - shift, h.heading_offset)

@@ -159,8 +159,9 @@ class LocalizerConfig:
     the nearest lane always does [m]."""
     branch_start_std_m: float = _field(1.0, "m", above=0.0, maximum=100.0)
     """Standard deviation of the last fix across the lane (prior of the starting lanes) [m]."""
-    lane_change_cost: float = _field(6.0, "-", minimum=0.0, maximum=1e6)
-    """Prior cost of one lane change [-]."""
+    lane_change_cost: float = _field(12.0, "-", minimum=0.0, maximum=1e6)
+    """Prior cost of one lane change [-]; above ``branch_commit_cost``, so that the lane-change
+    hypotheses tried along the road do not make the lane ambiguous without evidence."""
     lane_change_spacing_m: float = _field(4.0, "m", above=0.0, maximum=1e6)
     """A hypothesis on a lane with neighbours spawns a lane-change hypothesis every this many
     metres of travel [m]."""

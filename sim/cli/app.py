@@ -1,5 +1,6 @@
 """``arcloc`` command line: ``run`` (the paper's six scenarios by default), ``scenarios`` (list),
-``check``, ``new``, ``regress``, ``bench``, ``sweep``, ``sweep-bench``; one module per command
+``check``, ``new``, ``regress``, ``bench``, ``sweep``, ``sweep-bench``, ``validate``,
+``branches``; one module per command
 group in this package, each adding its parsers with their ``handler``. A user error prints one
 line and exits 2; an internal error prints one line and a hint to rerun with ``--debug``, and
 exits 1."""
@@ -12,10 +13,11 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from sim.child_processes import terminate_like_interrupt
-from sim.cli import bench, regress, run, scenarios, sweep, validate
+from sim.cli import bench, branches, regress, run, scenarios, sweep, validate
 from sim.errors import EXIT_INTERNAL_ERROR, EXIT_USER_ERROR, ArclocError
 
-COMMAND_MODULES = (run, scenarios, regress, bench, sweep, validate)  # in the order of --help
+# in the order of --help
+COMMAND_MODULES = (run, scenarios, regress, bench, sweep, validate, branches)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -13,7 +13,9 @@ from sim.errors import ScenarioRunError, display_path
 from sim.loop.blocks import LoopOutput
 from sim.loop.build import RunSetup
 from sim.loop.trace import Trace
+from sim.outputs.branch_metrics import branch_metrics
 from sim.outputs.metrics import outage_metrics
+from sim.scenario.lane_graph import fork_route_position
 from sim.scenario.lane_map import net_to_lonlat
 
 
@@ -85,7 +87,29 @@ def run_metrics(setup: RunSetup, trace: Trace) -> dict[str, float]:
     )
     metrics["outage_length_m"] = float(trace.route_pos[-1] - setup.scenario.outage_start_m)
     require_finite_errors(metrics, setup.scenario.path)
+    if setup.lane_graph is not None:
+        metrics.update(run_branch_metrics(setup, trace))
     return metrics
+
+
+def run_branch_metrics(setup: RunSetup, trace: Trace) -> dict[str, float]:
+    """Branch choice (:mod:`sim.outputs.branch_metrics`) of every localizer that matched on
+    the lane graph, as ``mm_<metric>`` for the paper's and ``<name>_<metric>`` for the others."""
+    chain = setup.lane_chain
+    rear = setup.profile.vehicle.front_bumper_to_rear_axle_m
+    truth_pos = trace.route_pos - rear
+    fork_m = fork_route_position(setup.lane_graph, chain.lane_ids, chain.lane_start_m,
+                                 setup.scenario.outage_start_m - rear)
+    out: dict[str, float] = {}
+    for k, (name, loc) in enumerate(zip(setup.names, setup.localizers, strict=True)):
+        if not hasattr(loc.estimator, "branch_columns"):
+            continue
+        log = loc.estimator.branch_columns()
+        prefix = "mm" if k == 0 else name
+        values = branch_metrics(log["t"], log["best_lane"], log["committed_lane"], trace.t,
+                                truth_pos, chain.lane_ids, chain.lane_start_m, fork_m)
+        out.update({f"{prefix}_{key}": v for key, v in values.items()})
+    return out
 
 
 def require_finite_errors(metrics: dict[str, float], source: object) -> None:

@@ -11,10 +11,12 @@ from pathlib import Path
 import numpy as np
 
 from localizer import OnlineLocalizer
+from localizer.lane_graph import LaneGraph
 from localizer.registry import LOCALIZERS, make_localizer
 from localizer.signals import SIGNAL_CODES
 from sim.errors import ConfigError
 from sim.loop.frame_feed import LocalizerFeed
+from sim.scenario.lane_graph import build_lane_graph
 from sim.scenario.lane_map import LaneChain, build_lane_chain, route_edges
 from sim.scenario.loading import Scenario
 from sim.scenario.map_source import localizer_map
@@ -45,6 +47,7 @@ class RunSetup:
     scenario: Scenario
     profile: SensorProfile
     lane_chain: LaneChain
+    lane_graph: LaneGraph | None        # the localizers' map with route = "unknown", else None
     speed_profile: SpeedProfile         # the scenario's, scaled by the profile's variation
     localizers: list[OnlineLocalizer]  # the paper's first
     names: tuple[str, ...]              # their names, in the same order
@@ -129,8 +132,6 @@ def build_run(scenario: Scenario, profile: SensorProfile, seed: int, cache_dir: 
     bus = CanBus([profile.can[name] for name in CAN_SIGNALS], dt, rng_can)
     bus_code = np.array([SIGNAL_CODES[signal] for signal, _ in CAN_SIGNALS.values()])
     map_lonlat = localizer_map(net_file, chain, profile.map_error, rng_map)
-    located = [make_localizer(n, map_lonlat[:, 1], map_lonlat[:, 0], profile.localizer)
-               for n in names]
     driver = SumoDriver(net_file, edges, scenario.lane, scenario.depart_pos_m,
                         speed_profile.at(scenario.depart_pos_m), dt, vehicle.length_m,
                         vehicle.max_accel_mps2, vehicle.max_decel_mps2)
@@ -138,10 +139,19 @@ def build_run(scenario: Scenario, profile: SensorProfile, seed: int, cache_dir: 
     world = build_world(scenario, profile, net_file, chain, speed_profile, rng_driver)
     plan_s = time.perf_counter() - t0
     rng_gyro, rng_wheel = (np.random.default_rng(s) for s in seq.spawn(2))  # children 8, 9
+    graph = None
+    if profile.localizer.route == "unknown":  # the map is the whole net's lane graph
+        graph = build_lane_graph(net_file, chain.proj_parameter, profile.map_error,
+                                 np.random.default_rng(seq.spawn(1)[0]))  # child 10
+        # the GNSS phase's lane (its heading fallback): the lane the drive departs on
+        first = graph.index(chain.lane_ids[0])
+        map_lonlat = np.column_stack((graph.lon[first], graph.lat[first]))
+    located = [make_localizer(n, map_lonlat[:, 1], map_lonlat[:, 0], profile.localizer, graph)
+               for n in names]
     sensors = BodySensors(profile.sensor_physics, profile.world.dynamics, vehicle.steering_ratio,
                           dt, rng_gyro, rng_wheel)
     return RunSetup(
-        scenario, profile, chain, speed_profile, located, names, LocalizerFeed(located), bus,
+        scenario, profile, chain, graph, speed_profile, located, names, LocalizerFeed(located), bus,
         None if bus_code.tolist() == list(range(len(bus_code))) else bus_code,
         CanFaultInjector(profile.can_faults, rng_faults) if profile.can_faults.active else None,
         GpsReceiver(profile.gps, chain.proj_parameter, dt, rng_gps, scenario.outage_start_m),

@@ -1,0 +1,113 @@
+"""``arcloc branches``: the route-unknown targets scenario by scenario.
+
+Two sweeps of the same scenarios and seeds on one profile, ``localizer.route`` = ``known`` and
+``unknown`` (each resumable like any sweep), then per scenario: the share of runs whose
+estimate left on the true lane, the commit distance past the fork (median, max), the wrong-
+branch distance, the share of batch ends on the true lane, the paper's localizer's RMSE X/Y with
+the route unknown over the same with the route known, and the localizer's cost per step with
+the route unknown over known (seed 0, re-fed from the recorded drive). Written beside the
+unknown sweep as ``branches.csv`` and ``branches.md``.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+DEFAULT_SCENARIOS = ("paper", "s_curve_t/left_turn", "osm_roundabout/through")
+
+
+def add_parsers(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "branches", help="route unknown: branch choice and RMSE against the known route",
+        description="Run the scenarios over --seeds seeds with localizer.route known and "
+        "unknown, and print per scenario exit correct, commit and wrong-branch distance, true "
+        "lane share, the RMSE ratio unknown/known and the cost ratio per step.")
+    p.add_argument("--profile", "-p", default="paper", help="sensor profile (default: paper)")
+    p.add_argument("--seeds", type=int, default=20, metavar="K", help="seeds (default 20)")
+    p.add_argument("--scenario", "-s", action="append", default=None, metavar="NAME",
+                   help="repeatable; 'paper' = the paper's six (default: the paper's six, "
+                   "s_curve_t/left_turn, osm_roundabout/through)")
+    p.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE",
+                   help="override a profile field for every run (TOML value)")
+    p.add_argument("--jobs", "-j", type=int, default=None, metavar="N",
+                   help="worker processes (default: the cores)")
+    p.add_argument("--results-dir", type=Path, default=None,
+                   help="where sweeps/ goes (default: results/ of this checkout)")
+    p.add_argument("--no-cost", action="store_true", help="skip the cost measurement")
+    p.set_defaults(handler=cmd_branches)
+
+
+def cmd_branches(args: argparse.Namespace) -> int:
+    import pandas as pd
+
+    from sim.atomic_files import write_atomic
+    from sim.outputs.branch_table import branch_table, format_branch_table
+    from sim.scenario.overrides import parse_assignment
+    from sim.sweep.run import SweepRequest, run_sweep
+
+    fixed = [parse_assignment(a) for a in args.set if not a.startswith("localizer.route=")]
+    scenarios = scenario_names(args.scenario or list(DEFAULT_SCENARIOS),
+                               getattr(args, "scenarios_dir", None))
+    runs, folder = {}, None
+    for route in ("known", "unknown"):
+        outcome = run_sweep(SweepRequest(
+            fixed=[*fixed, ("localizer.route", route)], scenarios=scenarios,
+            profile=args.profile, seeds=args.seeds, jobs=args.jobs,
+            name=f"branches-{route}-{Path(args.profile).stem}", results_dir=args.results_dir,
+            scenarios_dir=getattr(args, "scenarios_dir", None), plots=False, progress="none"))
+        runs[route] = pd.read_parquet(outcome.folder / "runs.parquet")
+        folder = outcome.folder
+    cost = {} if args.no_cost else cost_ratios(args, scenarios)
+    table = branch_table(runs["known"], runs["unknown"], cost)
+    text = format_branch_table(table)
+    print(f"\nprofile {args.profile}, {args.seeds} seeds; route unknown vs known (the paper's "
+          "localizer)")
+    print(text)
+    write_atomic(folder / "branches.csv", lambda p: table.to_csv(p, index=False))
+    write_atomic(folder / "branches.md", lambda p: p.write_text("```\n" + text + "\n```\n"))
+    return 0
+
+
+def scenario_names(names: list[str], root: Path | None) -> list[str]:
+    """``names`` with ``paper`` standing for the paper's six (checked: unknown names fail)."""
+    from sim.scenario.loading import resolve
+
+    out: list[str] = []
+    for name in names:
+        out += [s.name for s in resolve(None if name == "paper" else [name], root)]
+    return list(dict.fromkeys(out))
+
+
+def cost_ratios(args: argparse.Namespace, scenario_names: list[str]) -> dict[str, float]:
+    """Per scenario: µs per step of the paper's localizer with the route unknown over known,
+    on seed 0's recorded drive (best of 3)."""
+    import dataclasses
+
+    import numpy as np
+
+    from localizer.benchmark import localizer_cost_per_step
+    from sim.cli.bench import recorded_drive
+    from sim.loop.closed_loop import run_scenario
+    from sim.scenario.lane_graph import build_lane_graph
+    from sim.scenario.loading import resolve
+    from sim.scenario.net_build import build_net
+    from sim.scenario.overrides import parse_assignment
+    from sim.scenario.sensor_profile import load_profile
+
+    profile = load_profile(args.profile, dict(parse_assignment(a) for a in args.set))
+    known = dataclasses.replace(profile.localizer, route="known")
+    unknown = dataclasses.replace(profile.localizer, route="unknown")
+    out = {}
+    for scenario in resolve(scenario_names, getattr(args, "scenarios_dir", None)):
+        result = run_scenario(scenario, dataclasses.replace(profile, localizer=known),
+                              record_frames=True)
+        drive = recorded_drive(result, result.lane_chain.lonlat)
+        graph = build_lane_graph(build_net(scenario.geometry, None),
+                                 result.lane_chain.proj_parameter, profile.map_error,
+                                 np.random.default_rng(0))
+        base = localizer_cost_per_step(drive, known, ["arc_length"], rounds=3)["arc_length"]
+        cost = localizer_cost_per_step(drive, unknown, ["arc_length"], rounds=3,
+                                       lane_graph=graph)["arc_length"]
+        out[scenario.name] = cost / base
+    return out

@@ -1,0 +1,59 @@
+"""Branch choice over the outage, for a localizer matching on the lane graph (route unknown):
+did it leave on the right lane, how far past the fork it committed to the true branch for good,
+how far it drove on a wrong branch, and the share of its estimates on the true lane.
+
+The truth's lane at an instant is the lane of the route's chain at its route position (rear
+axle); an estimate's lane counts as true when it is that lane or the chain's lane just before
+or after it (the matched point is a metre or so off along the track at a lane boundary).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+BRANCH_METRICS = ("exit_correct", "commit_distance_m", "wrong_branch_distance_m",
+                  "true_lane_share")
+"""Names of the metrics (reported as ``<estimate>_<name>``): exit correct [0/1] (the best
+hypothesis on the true lane at the outage's end), commit distance [m] (route position past the
+fork at which the committed lane became, for good, the true one; NaN if it never did), wrong
+branch distance [m] (travel while the best hypothesis was on a lane off the route), true lane
+share [-] (batch ends whose best lane is the true one)."""
+
+
+def chain_positions(chain_lane_ids: tuple[str, ...], lane_ids: np.ndarray) -> np.ndarray:
+    """Each lane id's index in the chain, -1 for a lane off the route."""
+    where = {lane: k for k, lane in enumerate(chain_lane_ids)}
+    return np.array([where.get(lane, -1) for lane in lane_ids], dtype=np.int64)
+
+
+def branch_metrics(log_t: np.ndarray, best_lane: np.ndarray, committed_lane: np.ndarray,
+                   truth_t: np.ndarray, truth_pos_m: np.ndarray,
+                   chain_lane_ids: tuple[str, ...], chain_lane_start_m: tuple[float, ...],
+                   fork_m: float) -> dict[str, float]:
+    """:data:`BRANCH_METRICS` from the branch log (per batch end: time [s], best and committed
+    lane ids, "" while ambiguous) against the truth (time [s], route position [m]) on the
+    route's chain (lane ids, the route position where each begins [m]); ``fork_m`` [m] is the
+    route position of the first fork in the outage."""
+    if log_t.size == 0:
+        return {f"{name}": math.nan for name in BRANCH_METRICS}
+    pos = np.interp(log_t, truth_t, truth_pos_m)
+    true_k = np.searchsorted(np.asarray(chain_lane_start_m), pos, side="right") - 1
+    best_k = chain_positions(chain_lane_ids, best_lane)
+    committed_k = chain_positions(chain_lane_ids, committed_lane)
+    on_true = (best_k >= 0) & (np.abs(best_k - true_k) <= 1)
+    committed_true = (committed_k >= 0) & (np.abs(committed_k - true_k) <= 1)
+    travel = np.diff(pos, prepend=pos[0])
+    wrong = best_k < 0
+    commit = math.nan
+    if committed_true[-1]:
+        bad = np.flatnonzero(~committed_true)
+        k = int(bad[-1]) + 1 if bad.size else 0
+        commit = max(0.0, float(pos[k]) - fork_m)
+    return {
+        "exit_correct": float(on_true[-1]),
+        "commit_distance_m": commit,
+        "wrong_branch_distance_m": float(np.sum(travel[wrong])),
+        "true_lane_share": float(np.mean(on_true)),
+    }

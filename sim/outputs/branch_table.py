@@ -1,0 +1,54 @@
+"""The route-unknown table of ``arcloc branches`` (:mod:`sim.cli.branches`): per scenario, the
+branch metrics of the paper's localizer over the seeds with the route unknown, and its RMSE
+against the same runs with the route known."""
+
+from __future__ import annotations
+
+import math
+
+import pandas as pd
+
+COLUMNS = ("scenario", "runs", "exit_correct_pct", "commit_median_m", "commit_max_m",
+           "wrong_branch_mean_m", "true_lane_share", "rmse_x_ratio", "rmse_y_ratio",
+           "cost_ratio")
+
+
+def branch_table(known: pd.DataFrame, unknown: pd.DataFrame,
+                 cost_ratio: dict[str, float]) -> pd.DataFrame:
+    """One row per scenario (in the order of ``unknown``): from the ``runs`` tables of the two
+    sweeps (one row per run x scenario, ``mm_*`` metrics) and the cost ratio per scenario."""
+    rows = []
+    for name in dict.fromkeys(unknown["scenario"]):
+        u = unknown[unknown["scenario"] == name]
+        k = known[known["scenario"] == name]
+        commit = u["mm_commit_distance_m"]
+        rows.append({
+            "scenario": name,
+            "runs": len(u),
+            "exit_correct_pct": 100.0 * float(u["mm_exit_correct"].mean()),
+            "commit_median_m": float(commit.median()) if commit.notna().any() else math.nan,
+            # a run that never committed to the true branch counts as infinitely late
+            "commit_max_m": float(commit.fillna(math.inf).max()),
+            "wrong_branch_mean_m": float(u["mm_wrong_branch_distance_m"].mean()),
+            "true_lane_share": float(u["mm_true_lane_share"].mean()),
+            "rmse_x_ratio": float(u["mm_rmse_x"].mean() / k["mm_rmse_x"].mean()),
+            "rmse_y_ratio": float(u["mm_rmse_y"].mean() / k["mm_rmse_y"].mean()),
+            "cost_ratio": cost_ratio.get(name, math.nan),
+        })
+    return pd.DataFrame(rows, columns=list(COLUMNS))
+
+
+def format_branch_table(table: pd.DataFrame) -> str:
+    """The table as fixed-width text."""
+    head = (f"{'scenario':<24} {'runs':>4} {'exit%':>6} {'commit':>7} {'max':>6} "
+            f"{'wrong':>6} {'lane%':>6} {'RMSE X':>7} {'RMSE Y':>7} {'cost':>6}")
+    lines = [head, "-" * len(head)]
+    for r in table.itertuples(index=False):
+        lines.append(
+            f"{r.scenario:<24} {r.runs:>4d} {r.exit_correct_pct:>6.1f} {r.commit_median_m:>7.2f} "
+            f"{r.commit_max_m:>6.2f} {r.wrong_branch_mean_m:>6.2f} "
+            f"{100 * r.true_lane_share:>6.1f} {r.rmse_x_ratio:>7.3f} {r.rmse_y_ratio:>7.3f} "
+            f"{r.cost_ratio:>6.2f}")
+    lines.append("commit: median / max [m] past the fork; wrong: mean wrong-branch distance "
+                 "[m]; RMSE: unknown / known; cost: µs per step unknown / known")
+    return "\n".join(lines)
