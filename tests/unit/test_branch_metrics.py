@@ -1,0 +1,40 @@
+"""Branch metrics against hand-made logs on a three-lane chain."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from sim.outputs.branch_metrics import branch_metrics
+
+CHAIN = ("a", ":j", "b")
+STARTS = (0.0, 100.0, 110.0)
+TRUTH_T = np.array([0.0, 30.0])
+TRUTH_POS = np.array([0.0, 300.0])  # 10 m/s
+
+
+def metrics(best, committed):
+    t = np.arange(len(best)) * 3.0  # every 30 m
+    return branch_metrics(t, np.array(best, object), np.array(committed, object), TRUTH_T,
+                          TRUTH_POS, CHAIN, STARTS, fork_m=100.0)
+
+
+def test_right_all_along() -> None:
+    m = metrics(["a"] * 4 + [":j"] + ["b"] * 5, ["a"] * 4 + [""] + ["b"] * 5)
+    assert m["exit_correct"] == 1.0 and m["true_lane_share"] == 1.0
+    assert m["wrong_branch_distance_m"] == 0.0
+    assert m["commit_distance_m"] == 50.0  # committed at 150 m, the fork at 100 m
+
+
+def test_a_wrong_branch_then_the_true_one() -> None:
+    best = ["a"] * 4 + ["x", "x", "b", "b", "b", "b"]
+    m = metrics(best, best)
+    assert m["wrong_branch_distance_m"] == 60.0
+    assert m["commit_distance_m"] == 80.0
+    assert m["true_lane_share"] == 0.8
+
+
+def test_never_on_the_true_branch() -> None:
+    m = metrics(["a"] * 4 + ["x"] * 6, ["a"] * 4 + ["x"] * 6)
+    assert m["exit_correct"] == 0.0 and math.isnan(m["commit_distance_m"])
