@@ -4,22 +4,29 @@ unknown (a :class:`~localizer.estimator.BatchEstimator` on a :class:`LaneGraph`)
 At the outage start every lane near the last fix (heading within 45° of ψ0) starts a
 hypothesis. Each batch moves every hypothesis's matched point along its path by the batch's DR
 arc length (:class:`ArcLengthMatcher`, as on a known lane); a path about to end grows by its
-lane's successors, one hypothesis per successor at a fork; every ``lane_change_spacing_m`` a
-hypothesis on a lane with neighbours also spawns one continuing on each neighbour (a lane
-change, at a prior cost). Each batch adds to a hypothesis's cost, per metre travelled:
+lane's successors, one hypothesis per successor at a fork; a hypothesis on a lane with
+neighbours whose DR has moved a quarter lane across it also spawns one continuing on each
+neighbour (a lane change, at a prior cost; at most every ``lane_change_spacing_m``). Each batch
+adds to a hypothesis's cost, per metre travelled:
 
 * ``(r_ψ / branch_heading_std_rad)²``, r_ψ = the DR heading change over the last
   ``branch_window_m`` minus the path's map heading change over the same arc length;
+* ``(r_κ / branch_curvature_std)²``, r_κ = the same over the last
+  :data:`CURVATURE_WINDOW_M`, divided by it (the DR's against the path's curvature: quick to
+  tell a branch that starts bending gently, like a slip lane's clothoid);
 * ``(r_n / σ_n)²``, r_n = the DR's lateral position across the path minus the last fix's
   offset from it (the driver keeps his lateral position); the lateral position integrates
   sin(ψ_DR − θ_map − δ) over the arc length, δ the DR-minus-map heading averaged over
   :data:`HEADING_OFFSET_LENGTH_M` (the ψ0 error and the gyro drift, which would otherwise look
-  like a lane change); σ_n² = ``branch_lateral_std_m``² + (0.005 · distance)².
+  like a lane change); σ_n² = ``branch_lateral_std_m``² + (0.01 · distance)².
 
 Hypotheses more than ``branch_prune_cost`` above the best, beyond ``branch_max_hypotheses``, or
 duplicating a cheaper one (same lanes ahead, same place) are dropped. The estimate is the best
 hypothesis's point. The branch is *committed* once every hypothesis on another lane costs at
 least ``branch_commit_cost`` more; before that it is ambiguous (``committed_lane`` is "").
+Likewise the road (the branch, :attr:`LaneGraph.roads`): ``committed_road`` once every
+hypothesis on another road costs that much more (parallel lanes of one road may stay ambiguous
+while the branch is certain).
 """
 
 from __future__ import annotations
@@ -32,21 +39,26 @@ import numpy as np
 from localizer.branch_hypothesis import Hypothesis, changed_lane, extended, started, wrap_pi
 from localizer.config import LocalizerConfig
 from localizer.estimator import BatchEnds
-from localizer.lane_graph import LaneGraph, LocalLane, local_lanes
+from localizer.lane_graph import LaneGraph, LocalLane, local_lanes, nearest_on_lanes
 from localizer.outage_start import OutageStart
-from localizer.polyline import project_point
 
 START_HEADING_TOLERANCE_RAD = math.radians(45.0)
 """A lane starts a hypothesis only if its heading at the last fix is within this of ψ0."""
-LATERAL_DRIFT_PER_M = 0.005
+LATERAL_DRIFT_PER_M = 0.01
 """Growth of the lateral position's uncertainty with distance [m/m] (what the heading
 offset's average leaves)."""
-HEADING_OFFSET_LENGTH_M = 80.0
+CURVATURE_WINDOW_M = 5.0
+"""The curvature residual compares the heading change over this much travel [m]."""
+HEADING_OFFSET_LENGTH_M = 200.0
 """Travel over which the DR-minus-path heading is averaged into its slow part [m]."""
+LANE_CHANGE_GATE_M = 0.8
+"""A hypothesis spawns lane changes only once its DR has moved this far across the lane [m]
+(a quarter lane: a lane change shows long before it ends)."""
 GROW_AHEAD_M = 40.0
 """A path is extended when less than this lies ahead of its matched point [m]."""
 
-BRANCH_LOG_FIELDS = ("t", "distance_m", "best_lane", "committed_lane", "hypotheses", "margin")
+BRANCH_LOG_FIELDS = ("t", "distance_m", "best_lane", "committed_lane", "committed_road",
+                     "hypotheses", "margin")
 """Columns of :attr:`BranchEstimator.branch_log`, one row per batch end."""
 
 
@@ -69,6 +81,7 @@ class BranchEstimator:
         self.lanes: list[LocalLane | None] = []
         self.hypotheses: list[Hypothesis] = []
         self.committed_lane = ""
+        self.committed_road = ""
         self.branch_log: list[tuple[float, float, str, str, int, float]] = []
         self._dr: list[tuple[float, float, float, float]] = []  # (distance, x, y, psi)
         self._dr_distance: list[float] = []
@@ -156,7 +169,7 @@ class BranchEstimator:
         self._trim_history(d)
         self._prune()
         margin = self._update_commitment()
-        self.branch_log.append((t, d, self.best_lane, self.committed_lane,
+        self.branch_log.append((t, d, self.best_lane, self.committed_lane, self.committed_road,
                                 len(self.hypotheses), margin))
 
     def _misfit(self, h: Hypothesis, d: float, length_m: float, psi: float) -> float:
@@ -167,13 +180,27 @@ class BranchEstimator:
         _dj, _xj, _yj, psi_j = self._dr[j]
         theta_j = h.history[j][2]
         r_psi = (psi - psi_j) - (h.theta - theta_j)
+        # curvature: the same over the last CURVATURE_WINDOW_M, per metre
+        i = bisect.bisect_left(self._dr_distance, d - CURVATURE_WINDOW_M)
+        i = min(i, len(self._dr) - 1)
+        span = d - self._dr_distance[i]
+        r_kappa = 0.0
+        if span > 0.5 * CURVATURE_WINDOW_M:
+            r_kappa = ((psi - self._dr[i][3]) - (h.theta - h.history[i][2])) / span
         # lateral: the heading difference to the path less its slow part, integrated
         e = psi - h.theta
+        k = h.lane_position()
+        lane = h.lanes[k]
+        if (k and lane != h.anchor_lane and self.graph.is_junction(h.lanes[k - 1])
+                and not self.graph.is_junction(lane)):  # out of a junction: start afresh
+            h.anchor_m, h.anchor_lane = d, lane
+            h.heading_offset, h.start_cross_m = e, h.lateral_m
         h.heading_offset += min(length_m / HEADING_OFFSET_LENGTH_M, 1.0) * (e - h.heading_offset)
         h.lateral_m += length_m * math.sin(e - h.heading_offset)
         r_n = h.lateral_m - h.start_cross_m
-        var_n = cfg.branch_lateral_std_m ** 2 + (LATERAL_DRIFT_PER_M * d) ** 2
-        return (r_psi / cfg.branch_heading_std_rad) ** 2 + r_n * r_n / var_n
+        var_n = cfg.branch_lateral_std_m ** 2 + (LATERAL_DRIFT_PER_M * (d - h.anchor_m)) ** 2
+        return ((r_psi / cfg.branch_heading_std_rad) ** 2 + r_n * r_n / var_n
+                + (r_kappa / cfg.branch_curvature_std) ** 2)
 
     def _trim_history(self, d: float) -> None:
         """Forget DR states older than the window (keeping one before it)."""
@@ -187,19 +214,13 @@ class BranchEstimator:
 
     def _starting_hypotheses(self, psi0: float) -> list[Hypothesis]:
         cfg = self.config
-        found = []
-        for i, lane in enumerate(self.lanes):
-            if lane is None:
-                continue
-            k, u, distance = project_point(lane.xy, 0.0, 0.0)
-            dx, dy = lane.xy[k + 1] - lane.xy[k]
-            heading_gap = abs(wrap_pi(math.atan2(dy, dx) - psi0))
-            found.append((distance, heading_gap, i, k, u))
+        found = [(distance, abs(wrap_pi(heading - psi0)), i)
+                 for distance, heading, i in nearest_on_lanes(self.lanes, 0.0, 0.0)]
         if not found:
             return []
         nearest = min(found)[2]
         out = []
-        for distance, gap, i, _k, _u in found:
+        for distance, gap, i in found:
             if i != nearest and (distance > cfg.branch_start_radius_m
                                  or gap > START_HEADING_TOLERANCE_RAD):
                 continue
@@ -209,6 +230,7 @@ class BranchEstimator:
             h.start_cross_m = h.lateral_m = (h.matcher.x * math.sin(th)
                                              - h.matcher.y * math.cos(th))
             h.heading_offset = wrap_pi(psi0 - th)  # the initial misalignment
+            h.anchor_lane = i
             out.append(h)
         out.sort(key=lambda h: h.cost)
         return out
@@ -228,13 +250,16 @@ class BranchEstimator:
         self.hypotheses = grown
 
     def _spawn_lane_changes(self, d: float) -> None:
+        """Hypotheses whose DR has moved at least :data:`LANE_CHANGE_GATE_M` across their lane
+        spawn one on each neighbouring lane (at most every ``lane_change_spacing_m``): the
+        lateral position carries the shift, so the child needs no exact start."""
         cfg = self.config
         children = []
         for h in self.hypotheses:
-            if d - h.last_lane_change_m < cfg.lane_change_spacing_m:
+            if (d - h.last_lane_change_m < cfg.lane_change_spacing_m
+                    or abs(h.lateral_m - h.start_cross_m) < LANE_CHANGE_GATE_M):
                 continue
-            lane = h.lane
-            neighbours = self.graph.neighbours_of(lane)
+            neighbours = self.graph.neighbours_of(h.lane)
             if not neighbours:
                 continue
             h.last_lane_change_m = d
@@ -265,18 +290,28 @@ class BranchEstimator:
         self.hypotheses = kept
 
     def _update_commitment(self) -> float:
-        """Set ``committed_lane``; the cost margin to the cheapest rival on another lane
-        (inf without one)."""
-        best_lane = self.best.lane
-        rival = next((h.cost for h in self.hypotheses[1:] if h.lane != best_lane), math.inf)
-        margin = rival - self.best.cost
-        ambiguous = margin < self.config.branch_commit_cost
-        self.committed_lane = "" if ambiguous else self.graph.lane_ids[best_lane]
+        """Set ``committed_lane`` and ``committed_road``; the cost margin to the cheapest rival
+        on another lane (inf without one)."""
+        graph, best = self.graph, self.best
+        best_lane = best.lane
+        best_road = graph.road_of(best_lane)
+        rival_lane = rival_road = math.inf
+        for h in self.hypotheses[1:]:
+            lane = h.lane
+            if lane != best_lane:
+                rival_lane = min(rival_lane, h.cost)
+                if graph.road_of(lane) != best_road:
+                    rival_road = min(rival_road, h.cost)
+        threshold = self.config.branch_commit_cost
+        margin = rival_lane - best.cost
+        self.committed_lane = graph.lane_ids[best_lane] if margin >= threshold else ""
+        self.committed_road = best_road if rival_road - best.cost >= threshold else ""
         return margin
 
     def branch_columns(self) -> dict[str, np.ndarray]:
         """:attr:`branch_log` as arrays, one per :data:`BRANCH_LOG_FIELDS`."""
-        cols = list(zip(*self.branch_log, strict=True)) if self.branch_log else [()] * 6
-        kinds = (float, float, object, object, int, float)
+        n = len(BRANCH_LOG_FIELDS)
+        cols = list(zip(*self.branch_log, strict=True)) if self.branch_log else [()] * n
+        kinds = (float, float, object, object, object, int, float)
         return {name: np.array(col, dtype=kind)
                 for name, col, kind in zip(BRANCH_LOG_FIELDS, cols, kinds, strict=True)}

@@ -10,13 +10,15 @@ change against the map's, and its displacement across the map's direction.
 
 from __future__ import annotations
 
+import bisect
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from localizer.arc_length_matcher import ArcLengthMatcher
 from localizer.lane_graph import LocalLane
+from localizer.polyline import DUPLICATE_POINT_TOLERANCE_M
 
 _TWO_PI = 2.0 * math.pi
 
@@ -53,6 +55,11 @@ class Hypothesis:
     heading difference to the path less its slow part (the DR's heading error)."""
     heading_offset: float = 0.0
     """The slow part of DR heading minus path heading (ψ0 error, bias drift) [rad]."""
+    anchor_m: float = 0.0
+    """DR distance where the lateral comparison (re)started [m]: the outage start, or where
+    the path left a junction (a turn changes the driver's offset and the DR's heading error)."""
+    anchor_lane: int = -1
+    """The lane where it (re)started."""
 
     @property
     def s(self) -> float:
@@ -86,43 +93,59 @@ class Hypothesis:
         if b <= a:
             k = min(m.segment_index, len(cum) - 2)
             return math.atan2(m._ys[k + 1] - m._ys[k], m._xs[k + 1] - m._xs[k])
-        xa, ya = np.interp(a, cum, m._xs), np.interp(a, cum, m._ys)
-        xb, yb = np.interp(b, cum, m._xs), np.interp(b, cum, m._ys)
-        return math.atan2(float(yb - ya), float(xb - xa))
+        xa, ya = _point_at(m, a)
+        xb, yb = _point_at(m, b)
+        return math.atan2(yb - ya, xb - xa)
+
+    def copy(self, **changes: object) -> Hypothesis:
+        """A copy with its own lists (the window history) and ``changes``."""
+        return replace(self, history=list(self.history), **changes)
 
 
-def extended(h: Hypothesis, lane_index: int, lane: LocalLane | None, join_gap_m: float = 0.5
-             ) -> Hypothesis:
-    """``h`` with ``lane`` appended to its path (a new matcher on the longer polyline, at the
-    same point); a degenerate lane (None) adds no length. A successor that does not begin where
-    the path ends (farther than ``join_gap_m`` [m]) is joined by a straight segment."""
+def _point_at(m: ArcLengthMatcher, s: float) -> tuple[float, float]:
+    """The point at arc length ``s`` [m] of the matcher's polyline (0 ≤ s ≤ its length)."""
+    cum = m._cumulative_m
+    k = min(max(bisect.bisect_right(cum, s) - 1, 0), len(cum) - 2)
+    span = cum[k + 1] - cum[k]
+    u = (s - cum[k]) / span if span > 0.0 else 0.0
+    return m._xs[k] + u * (m._xs[k + 1] - m._xs[k]), m._ys[k] + u * (m._ys[k + 1] - m._ys[k])
+
+
+def extended(h: Hypothesis, lane_index: int, lane: LocalLane | None) -> Hypothesis:
+    """``h`` with ``lane`` appended to its path (a matcher on the longer polyline, at the same
+    point); a degenerate lane (None) adds no length. A successor that does not begin where the
+    path ends is joined by a straight segment."""
     if lane is None:
-        matcher = _moved_matcher(h.matcher, h.matcher.vertices_xy)
-        return Hypothesis([*h.lanes, lane_index], [*h.lane_end_m, h.lane_end_m[-1]], matcher,
-                          h.cost, h.theta, list(h.history), h.last_lane_change_m, h.lane_changes,
-                          h.start_cross_m, h.lateral_m, h.heading_offset)
-    old = h.matcher.vertices_xy
-    start = 1 if math.hypot(*(lane.xy[0] - old[-1])) < 1e-6 else 0
-    poly = np.vstack((old, lane.xy[start:]))
-    matcher = _moved_matcher(h.matcher, poly)
-    end = matcher.total_length_m
-    return Hypothesis([*h.lanes, lane_index], [*h.lane_end_m, end], matcher, h.cost, h.theta,
-                      list(h.history), h.last_lane_change_m, h.lane_changes, h.start_cross_m,
-                      h.lateral_m, h.heading_offset)
+        return h.copy(lanes=[*h.lanes, lane_index], lane_end_m=[*h.lane_end_m,
+                      h.lane_end_m[-1]], matcher=_joined_matcher(h.matcher, None))
+    matcher = _joined_matcher(h.matcher, lane)
+    return h.copy(lanes=[*h.lanes, lane_index], lane_end_m=[*h.lane_end_m,
+                  matcher.total_length_m], matcher=matcher)
 
 
-def _moved_matcher(old: ArcLengthMatcher, poly: np.ndarray) -> ArcLengthMatcher:
-    """A matcher on ``poly`` (which begins with ``old``'s polyline) at ``old``'s point."""
-    matcher = ArcLengthMatcher(poly)
-    matcher.segment_index = old.segment_index
-    matcher.x, matcher.y = old.x, old.y
-    matcher._started = True
-    if old.end_of_map:  # it stood at the old end: it goes on from there with nothing lost
-        leftover = old.leftover_beyond_end_m
-        matcher.segment_index = len(old.vertices_xy) - 2
-        if leftover > 0.0:
-            matcher.advance(leftover)
-    return matcher
+def _joined_matcher(old: ArcLengthMatcher, lane: LocalLane | None) -> ArcLengthMatcher:
+    """A matcher on ``old``'s polyline followed by ``lane``'s (consecutive duplicates dropped,
+    as the constructor would), at ``old``'s point; built from ``old``'s lists, not anew."""
+    m = ArcLengthMatcher.__new__(ArcLengthMatcher)
+    xs, ys, cum = old._xs, old._ys, old._cumulative_m
+    if lane is not None:
+        lx, ly = lane.xy[:, 0].tolist(), lane.xy[:, 1].tolist()
+        gap = math.hypot(lx[0] - xs[-1], ly[0] - ys[-1])
+        start = 1 if gap < DUPLICATE_POINT_TOLERANCE_M else 0
+        base = cum[-1] + (gap if start == 0 else 0.0)
+        xs = xs + lx[start:]
+        ys = ys + ly[start:]
+        cum = cum + [base + c for c in lane.cumulative_m[start:].tolist()]
+        m.vertices_xy = np.vstack((old.vertices_xy, lane.xy[start:]))
+    else:
+        m.vertices_xy = old.vertices_xy
+    m._xs, m._ys, m._cumulative_m = xs, ys, cum
+    m.total_length_m = cum[-1]
+    m.segment_index, m.x, m.y = old.segment_index, old.x, old.y
+    m.end_of_map, m.leftover_beyond_end_m, m._started = False, 0.0, True
+    if old.end_of_map and old.leftover_beyond_end_m > 0.0:  # it stood at the old end
+        m.advance(old.leftover_beyond_end_m)
+    return m
 
 
 def started(lane_index: int, lane: LocalLane, x0: float, y0: float, cost: float) -> Hypothesis:
@@ -141,6 +164,6 @@ def changed_lane(h: Hypothesis, lane_index: int, lane: LocalLane, cost: float,
     matcher.start(h.matcher.x, h.matcher.y)
     c, s = math.cos(h.theta), math.sin(h.theta)
     shift = -(matcher.x - h.matcher.x) * s + (matcher.y - h.matcher.y) * c  # new lane's, left +
-    return Hypothesis([lane_index], [matcher.total_length_m], matcher, h.cost + cost, h.theta,
-                      list(h.history), distance_m, h.lane_changes + 1, h.start_cross_m,
-                      h.lateral_m - shift, h.heading_offset)
+    return h.copy(lanes=[lane_index], lane_end_m=[matcher.total_length_m], matcher=matcher,
+                  cost=h.cost + cost, last_lane_change_m=distance_m,
+                  lane_changes=h.lane_changes + 1, lateral_m=h.lateral_m - shift)

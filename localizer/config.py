@@ -142,6 +142,9 @@ class LocalizerConfig:
     branch_heading_std_rad: float = _field(0.06, "rad", above=0.0, maximum=3.0)
     """Standard deviation of the DR heading change over ``branch_window_m`` against a branch's
     map heading change (driver, gyro noise and bias over the window) [rad]."""
+    branch_curvature_std: float = _field(0.004, "1/m", above=0.0, maximum=10.0)
+    """Standard deviation of the DR's curvature (its heading change over 5 m, per metre)
+    against a branch's [1/m]."""
     branch_lateral_std_m: float = _field(0.8, "m", above=0.0, maximum=100.0)
     """Standard deviation of the DR displacement across a branch over ``branch_window_m``
     (driver wander, DR drift) [m]."""

@@ -31,6 +31,11 @@ class LaneGraph:
     """Per lane: indices of the lanes it leads to at its end."""
     neighbours: tuple[tuple[int, ...], ...] = ()
     """Per lane: indices of the lanes beside it on the same road (lane changes); may be empty."""
+    junction: tuple[bool, ...] = ()
+    """Per lane: whether it is a junction (internal) lane; may be empty (none is)."""
+    roads: tuple[str, ...] = ()
+    """Per lane: the road (SUMO edge) it belongs to, which names the branch; may be empty
+    (each lane is its own road)."""
 
     def __post_init__(self) -> None:
         n = len(self.lane_ids)
@@ -39,8 +44,9 @@ class LaneGraph:
         if len(self.lon) != n or len(self.lat) != n or len(self.successors) != n:
             raise ValueError("lane graph: lane_ids, lon, lat and successors must have one entry "
                              "per lane")
-        if self.neighbours and len(self.neighbours) != n:
-            raise ValueError("lane graph: neighbours must be empty or have one entry per lane")
+        for name in ("neighbours", "junction", "roads"):
+            if getattr(self, name) and len(getattr(self, name)) != n:
+                raise ValueError(f"lane graph: {name} must be empty or have one entry per lane")
         for i, (lo, la) in enumerate(zip(self.lon, self.lat, strict=True)):
             lo, la = np.asarray(lo), np.asarray(la)
             if lo.ndim != 1 or lo.shape != la.shape or len(lo) < 2:
@@ -58,6 +64,14 @@ class LaneGraph:
     def neighbours_of(self, i: int) -> tuple[int, ...]:
         """The lanes beside lane ``i`` (none if the graph has no neighbour table)."""
         return self.neighbours[i] if self.neighbours else ()
+
+    def is_junction(self, i: int) -> bool:
+        """Whether lane ``i`` is a junction lane (False if the graph does not say)."""
+        return bool(self.junction[i]) if self.junction else False
+
+    def road_of(self, i: int) -> str:
+        """The road of lane ``i`` (its own id if the graph names no roads)."""
+        return self.roads[i] if self.roads else self.lane_ids[i]
 
     def index(self, lane_id: str) -> int:
         """The index of lane ``lane_id`` (ValueError if it has none)."""
@@ -84,12 +98,15 @@ class LocalLane:
 
 
 def local_lanes(graph: LaneGraph, plane: TangentPlane) -> list[LocalLane | None]:
-    """Every lane of ``graph`` in the tangent plane ``plane`` [m]; None for a lane shorter than
-    a millimetre (a degenerate junction lane: walked through as if of length 0)."""
+    """Every lane of ``graph`` in the tangent plane ``plane`` [m] (one PROJ call for all); None
+    for a lane shorter than a millimetre (a degenerate junction lane: walked through as if of
+    length 0)."""
+    sizes = [len(lon) for lon in graph.lon]
+    x, y = plane.to_local(np.concatenate(graph.lon), np.concatenate(graph.lat))
+    xy_all = np.column_stack((np.asarray(x, float), np.asarray(y, float)))
     out: list[LocalLane | None] = []
-    for lon, lat in zip(graph.lon, graph.lat, strict=True):
-        x, y = plane.to_local(lon, lat)
-        xy = remove_duplicate_points(np.column_stack((x, y)))
+    for part in np.split(xy_all, np.cumsum(sizes)[:-1]):
+        xy = remove_duplicate_points(part)
         if len(xy) < 2:
             out.append(None)
             continue
@@ -97,4 +114,28 @@ def local_lanes(graph: LaneGraph, plane: TangentPlane) -> list[LocalLane | None]
         cum = cumulative_arc_length(xy)
         cum.setflags(write=False)
         out.append(LocalLane(xy, cum))
+    return out
+
+
+def nearest_on_lanes(lanes: list[LocalLane | None], x: float, y: float
+                     ) -> list[tuple[float, float, int]]:
+    """Per usable lane: (distance [m] from (x, y) to the lane, heading of its nearest segment
+    [rad], lane index), all segments at once."""
+    index = [i for i, lane in enumerate(lanes) if lane is not None]
+    if not index:
+        return []
+    a = np.concatenate([lanes[i].xy[:-1] for i in index])
+    b = np.concatenate([lanes[i].xy[1:] for i in index])
+    d = b - a
+    length2 = np.einsum("ij,ij->i", d, d)
+    u = np.clip(np.einsum("ij,ij->i", np.array([x, y]) - a, d) / np.maximum(length2, 1e-300),
+                0.0, 1.0)
+    dist = np.hypot(a[:, 0] + u * d[:, 0] - x, a[:, 1] + u * d[:, 1] - y)
+    heading = np.arctan2(d[:, 1], d[:, 0])
+    out = []
+    starts = np.concatenate(([0], np.cumsum([len(lanes[i].xy) - 1 for i in index])))
+    for k, i in enumerate(index):
+        seg = slice(starts[k], starts[k + 1])
+        j = int(np.argmin(dist[seg]))
+        out.append((float(dist[seg][j]), float(heading[seg][j]), i))
     return out

@@ -100,14 +100,16 @@ def run_branch_metrics(setup: RunSetup, trace: Trace) -> dict[str, float]:
     truth_pos = trace.route_pos - rear
     fork_m = fork_route_position(setup.lane_graph, chain.lane_ids, chain.lane_start_m,
                                  setup.scenario.outage_start_m - rear)
+    graph = setup.lane_graph
+    roads = tuple(graph.road_of(graph.index(lane)) for lane in chain.lane_ids)
     out: dict[str, float] = {}
     for k, (name, loc) in enumerate(zip(setup.names, setup.localizers, strict=True)):
         if not hasattr(loc.estimator, "branch_columns"):
             continue
         log = loc.estimator.branch_columns()
         prefix = "mm" if k == 0 else name
-        values = branch_metrics(log["t"], log["best_lane"], log["committed_lane"], trace.t,
-                                truth_pos, chain.lane_ids, chain.lane_start_m, fork_m)
+        values = branch_metrics(log["t"], log["best_lane"], log["committed_road"], trace.t,
+                                truth_pos, chain.lane_ids, chain.lane_start_m, roads, fork_m)
         out.update({f"{prefix}_{key}": v for key, v in values.items()})
     return out
 

@@ -17,7 +17,8 @@ BRANCH_METRICS = ("exit_correct", "commit_distance_m", "wrong_branch_distance_m"
                   "true_lane_share")
 """Names of the metrics (reported as ``<estimate>_<name>``): exit correct [0/1] (the best
 hypothesis on the true lane at the outage's end), commit distance [m] (route position past the
-fork at which the committed lane became, for good, the true one; NaN if it never did), wrong
+fork at which the committed road — the branch — became, for good, the true one; NaN if it never
+did), wrong
 branch distance [m] (travel while the best hypothesis was on a lane off the route), true lane
 share [-] (batch ends whose best lane is the true one)."""
 
@@ -28,22 +29,25 @@ def chain_positions(chain_lane_ids: tuple[str, ...], lane_ids: np.ndarray) -> np
     return np.array([where.get(lane, -1) for lane in lane_ids], dtype=np.int64)
 
 
-def branch_metrics(log_t: np.ndarray, best_lane: np.ndarray, committed_lane: np.ndarray,
+def branch_metrics(log_t: np.ndarray, best_lane: np.ndarray, committed_road: np.ndarray,
                    truth_t: np.ndarray, truth_pos_m: np.ndarray,
                    chain_lane_ids: tuple[str, ...], chain_lane_start_m: tuple[float, ...],
-                   fork_m: float) -> dict[str, float]:
-    """:data:`BRANCH_METRICS` from the branch log (per batch end: time [s], best and committed
-    lane ids, "" while ambiguous) against the truth (time [s], route position [m]) on the
-    route's chain (lane ids, the route position where each begins [m]); ``fork_m`` [m] is the
-    route position of the first fork in the outage."""
+                   chain_roads: tuple[str, ...], fork_m: float) -> dict[str, float]:
+    """:data:`BRANCH_METRICS` from the branch log (per batch end: time [s], the best lane id,
+    the committed road, "" while ambiguous) against the truth (time [s], route position [m])
+    on the route's chain (lane ids, the route position where each begins [m], each lane's
+    road); ``fork_m`` [m] is the route position of the first fork in the outage."""
     if log_t.size == 0:
         return {f"{name}": math.nan for name in BRANCH_METRICS}
     pos = np.interp(log_t, truth_t, truth_pos_m)
     true_k = np.searchsorted(np.asarray(chain_lane_start_m), pos, side="right") - 1
     best_k = chain_positions(chain_lane_ids, best_lane)
-    committed_k = chain_positions(chain_lane_ids, committed_lane)
     on_true = (best_k >= 0) & (np.abs(best_k - true_k) <= 1)
-    committed_true = (committed_k >= 0) & (np.abs(committed_k - true_k) <= 1)
+    roads = np.asarray(chain_roads, dtype=object)
+    last = len(roads) - 1
+    committed_true = np.zeros(len(log_t), dtype=bool)
+    for offset in (-1, 0, 1):  # the road of the truth's lane, or of the chain's lane beside it
+        committed_true |= committed_road == roads[np.clip(true_k + offset, 0, last)]
     travel = np.diff(pos, prepend=pos[0])
     wrong = best_k < 0
     commit = math.nan

@@ -71,7 +71,9 @@ def build_lane_graph(net_file: Path, proj_parameter: str, error: MapError,
         lats.append(np.asarray(lat, float))
     return LaneGraph(tuple(lane.getID() for lane in lanes), tuple(lons), tuple(lats),
                      tuple(successors(lane, index) for lane in lanes),
-                     tuple(neighbours(lane, index) for lane in lanes))
+                     tuple(neighbours(lane, index) for lane in lanes),
+                     tuple(lane.getEdge().getFunction() == "internal" for lane in lanes),
+                     tuple(lane.getEdge().getID() for lane in lanes))
 
 
 def distinct_vertices(xy: np.ndarray) -> np.ndarray:

@@ -10,14 +10,17 @@ from sim.outputs.branch_metrics import branch_metrics
 
 CHAIN = ("a", ":j", "b")
 STARTS = (0.0, 100.0, 110.0)
+ROADS = ("A", ":J", "B")
 TRUTH_T = np.array([0.0, 30.0])
 TRUTH_POS = np.array([0.0, 300.0])  # 10 m/s
 
 
 def metrics(best, committed):
+    """Committed lanes given as lane ids: their roads are the upper-cased ids."""
+    committed = [c.upper() for c in committed]
     t = np.arange(len(best)) * 3.0  # every 30 m
     return branch_metrics(t, np.array(best, object), np.array(committed, object), TRUTH_T,
-                          TRUTH_POS, CHAIN, STARTS, fork_m=100.0)
+                          TRUTH_POS, CHAIN, STARTS, ROADS, fork_m=100.0)
 
 
 def test_right_all_along() -> None:
