@@ -14,6 +14,7 @@ from localizer.arc_length_localizer import ArcLengthLocalizer
 from localizer.branch_localizer import BranchLocalizer
 from localizer.config import LocalizerConfig
 from localizer.heading_profile_localizer import HeadingProfileLocalizer
+from localizer.hmm_localizer import HmmLocalizer
 from localizer.lane_graph import LaneGraph
 from localizer.online_localizer import OnlineLocalizer
 from localizer.projection_localizer import ProjectionLocalizer
@@ -23,6 +24,7 @@ LOCALIZERS: dict[str, type[OnlineLocalizer]] = {
     "heading_profile": HeadingProfileLocalizer,
     "projection": ProjectionLocalizer,
     "branch": BranchLocalizer,
+    "hmm": HmmLocalizer,
 }
 """Name → class, in table order (the paper's first)."""
 

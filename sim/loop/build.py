@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from localizer import OnlineLocalizer
+from localizer.hmm_localizer import require_leuvenmapmatching
 from localizer.lane_graph import LaneGraph
 from localizer.registry import LOCALIZERS, make_localizer
 from localizer.signals import SIGNAL_CODES
@@ -72,6 +73,11 @@ def localizer_names(requested: tuple[str, ...]) -> tuple[str, ...]:
         if name not in LOCALIZERS:
             raise ConfigError("--localizer", name, f"unknown localizer; known: "
                               f"{', '.join(LOCALIZERS)}")
+        if name == "hmm":
+            try:
+                require_leuvenmapmatching()
+            except ImportError as exc:
+                raise ConfigError("--localizer", name, str(exc)) from None
     return names
 
 
