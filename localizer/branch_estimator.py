@@ -14,11 +14,12 @@ adds to a hypothesis's cost, per metre travelled:
 * ``(r_κ / branch_curvature_std)²``, r_κ = the same over the last
   :data:`CURVATURE_WINDOW_M`, divided by it (the DR's against the path's curvature: quick to
   tell a branch that starts bending gently, like a slip lane's clothoid);
-* ``(r_n / σ_n)²``, r_n = the DR's lateral position across the path minus the last fix's
-  offset from it (the driver keeps his lateral position); the lateral position integrates
-  sin(ψ_DR − θ_map − δ) over the arc length, δ the DR-minus-map heading averaged over
-  :data:`HEADING_OFFSET_LENGTH_M` (the ψ0 error and the gyro drift, which would otherwise look
-  like a lane change); σ_n² = ``branch_lateral_std_m``² + (0.01 · distance)².
+* ``(r_n / branch_lateral_std_m)²``, r_n = the DR's lateral move across the path over the
+  last :data:`LATERAL_WINDOW_M`: the lateral position integrates sin(ψ_DR − θ_map − δ) over
+  the arc length, δ the DR-minus-map heading tracked over :data:`HEADING_OFFSET_LENGTH_M`
+  (:func:`track_heading_offset`: the ψ0 error and the gyro drift, which would otherwise look
+  like a lane change); it restarts where the path leaves a junction. A lane-change
+  hypothesis starts with the lane offset subtracted, so the DR must make that move.
 
 Hypotheses more than ``branch_prune_cost`` above the best, beyond ``branch_max_hypotheses``, or
 duplicating a cheaper one (same lanes ahead, same place) are dropped. The estimate is the best
@@ -44,22 +45,35 @@ from localizer.outage_start import OutageStart
 
 START_HEADING_TOLERANCE_RAD = math.radians(45.0)
 """A lane starts a hypothesis only if its heading at the last fix is within this of ψ0."""
-LATERAL_DRIFT_PER_M = 0.01
-"""Growth of the lateral position's uncertainty with distance [m/m] (what the heading
-offset's average leaves)."""
+LATERAL_WINDOW_M = 100.0
+"""The lateral residual is the DR's lateral move over this much travel (a lane change) [m]."""
+HEADING_OFFSET_LENGTH_M = 450.0
+"""Travel over which the DR-minus-path heading is averaged into its slow part, the DR's heading
+error (long beside a lane change, whose heading excursion it would otherwise absorb) [m]."""
 CURVATURE_WINDOW_M = 5.0
 """The curvature residual compares the heading change over this much travel [m]."""
-HEADING_OFFSET_LENGTH_M = 200.0
-"""Travel over which the DR-minus-path heading is averaged into its slow part [m]."""
 LANE_CHANGE_GATE_M = 0.8
-"""A hypothesis spawns lane changes only once its DR has moved this far across the lane [m]
-(a quarter lane: a lane change shows long before it ends)."""
+"""A hypothesis spawns lane changes only once its lateral residual reaches this [m] (a quarter
+lane: a lane change shows long before it ends)."""
 GROW_AHEAD_M = 40.0
 """A path is extended when less than this lies ahead of its matched point [m]."""
 
 BRANCH_LOG_FIELDS = ("t", "distance_m", "best_lane", "committed_lane", "committed_road",
                      "hypotheses", "margin")
 """Columns of :attr:`BranchEstimator.branch_log`, one row per batch end."""
+
+
+def track_heading_offset(h: Hypothesis, e: float, ds: float) -> None:
+    """Follow the slow part δ of the DR-minus-path heading ``e`` [rad] over ``ds`` [m] of
+    travel: a critically damped alpha-beta tracker of length :data:`HEADING_OFFSET_LENGTH_M`
+    (level and slope per metre: a gyro bias makes the DR's heading error grow linearly, which a
+    plain average would lag behind)."""
+    a = min(ds / HEADING_OFFSET_LENGTH_M, 0.5)
+    predicted = h.heading_offset + h.heading_offset_rate * ds
+    error = e - predicted
+    h.heading_offset = predicted + 2.0 * a * error
+    if ds > 0.0:
+        h.heading_offset_rate += a * a / ds * error
 
 
 class BranchEstimator:
@@ -163,16 +177,22 @@ class BranchEstimator:
         half = 0.5 * self.config.heading_smoothing_m
         for h in self.hypotheses:
             h.theta += wrap_pi(h.heading_at(h.s, half) - h.theta)
-            h.history.append((h.matcher.x, h.matcher.y, h.theta))
+            # the DR's lateral position across the path: the heading difference less its slow
+            # part (the DR's heading error), integrated
+            e = psi - h.theta
+            self._reanchor(h, d, e)
+            track_heading_offset(h, e, length_m)
+            h.lateral_m += length_m * math.sin(e - h.heading_offset)
+            h.history.append((h.matcher.x, h.matcher.y, h.theta, h.lateral_m))
             if length_m > 0.0:
-                h.cost += length_m * self._misfit(h, d, length_m, psi)
+                h.cost += length_m * self._misfit(h, d, psi)
         self._trim_history(d)
         self._prune()
         margin = self._update_commitment()
         self.branch_log.append((t, d, self.best_lane, self.committed_lane, self.committed_road,
                                 len(self.hypotheses), margin))
 
-    def _misfit(self, h: Hypothesis, d: float, length_m: float, psi: float) -> float:
+    def _misfit(self, h: Hypothesis, d: float, psi: float) -> float:
         """The batch's squared, normalized residuals per metre [1/m] (see the module)."""
         cfg = self.config
         j = bisect.bisect_left(self._dr_distance, d - cfg.branch_window_m)
@@ -187,24 +207,31 @@ class BranchEstimator:
         r_kappa = 0.0
         if span > 0.5 * CURVATURE_WINDOW_M:
             r_kappa = ((psi - self._dr[i][3]) - (h.theta - h.history[i][2])) / span
-        # lateral: the heading difference to the path less its slow part, integrated
-        e = psi - h.theta
+        h.lateral_residual_m = r_n = self._lateral_residual(h, d)
+        return ((r_psi / cfg.branch_heading_std_rad) ** 2
+                + (r_n / cfg.branch_lateral_std_m) ** 2
+                + (r_kappa / cfg.branch_curvature_std) ** 2)
+
+    def _lateral_residual(self, h: Hypothesis, d: float) -> float:
+        """The DR's lateral move across the path over the last :data:`LATERAL_WINDOW_M` since
+        the path left its last junction [m]."""
+        since = max(d - LATERAL_WINDOW_M, h.anchor_m)
+        j = min(bisect.bisect_left(self._dr_distance, since), len(self._dr) - 1)
+        return h.lateral_m - h.history[j][3]
+
+    def _reanchor(self, h: Hypothesis, d: float, e: float) -> None:
+        """Out of a junction onto a normal lane: the turn changed the DR's heading error, so
+        the lateral comparison starts afresh there (δ = the heading difference now)."""
         k = h.lane_position()
         lane = h.lanes[k]
         if (k and lane != h.anchor_lane and self.graph.is_junction(h.lanes[k - 1])
-                and not self.graph.is_junction(lane)):  # out of a junction: start afresh
-            h.anchor_m, h.anchor_lane = d, lane
-            h.heading_offset, h.start_cross_m = e, h.lateral_m
-        h.heading_offset += min(length_m / HEADING_OFFSET_LENGTH_M, 1.0) * (e - h.heading_offset)
-        h.lateral_m += length_m * math.sin(e - h.heading_offset)
-        r_n = h.lateral_m - h.start_cross_m
-        var_n = cfg.branch_lateral_std_m ** 2 + (LATERAL_DRIFT_PER_M * (d - h.anchor_m)) ** 2
-        return ((r_psi / cfg.branch_heading_std_rad) ** 2 + r_n * r_n / var_n
-                + (r_kappa / cfg.branch_curvature_std) ** 2)
+                and not self.graph.is_junction(lane)):
+            h.anchor_m, h.anchor_lane, h.heading_offset = d, lane, e
 
     def _trim_history(self, d: float) -> None:
         """Forget DR states older than the window (keeping one before it)."""
-        j = bisect.bisect_left(self._dr_distance, d - self.config.branch_window_m) - 1
+        keep = max(self.config.branch_window_m, LATERAL_WINDOW_M)
+        j = bisect.bisect_left(self._dr_distance, d - keep) - 1
         if j > 64:  # trim in chunks: the lists are copied on forks
             del self._dr[:j], self._dr_distance[:j]
             for h in self.hypotheses:
@@ -227,8 +254,7 @@ class BranchEstimator:
             h = started(i, self.lanes[i], 0.0, 0.0, (distance / cfg.branch_start_std_m) ** 2)
             th = h.heading_at(h.s, 0.5 * cfg.heading_smoothing_m)
             # the fix (the origin) across the lane from its matched point, left positive
-            h.start_cross_m = h.lateral_m = (h.matcher.x * math.sin(th)
-                                             - h.matcher.y * math.cos(th))
+            h.lateral_m = h.matcher.x * math.sin(th) - h.matcher.y * math.cos(th)
             h.heading_offset = wrap_pi(psi0 - th)  # the initial misalignment
             h.anchor_lane = i
             out.append(h)
@@ -257,7 +283,7 @@ class BranchEstimator:
         children = []
         for h in self.hypotheses:
             if (d - h.last_lane_change_m < cfg.lane_change_spacing_m
-                    or abs(h.lateral_m - h.start_cross_m) < LANE_CHANGE_GATE_M):
+                    or abs(h.lateral_residual_m) < LANE_CHANGE_GATE_M):
                 continue
             neighbours = self.graph.neighbours_of(h.lane)
             if not neighbours:

@@ -47,17 +47,18 @@ class Hypothesis:
     last_lane_change_m: float = -math.inf
     """DR distance of the last lane-change spawn from this path [m]."""
     lane_changes: int = 0
-    start_cross_m: float = math.nan
-    """The last fix's offset across the path at the outage start (left positive) [m]: the
-    driver keeps it, so the DR's lateral position on the path is compared with it."""
-    lateral_m: float = math.nan
+    lateral_m: float = 0.0
     """The DR's lateral position across the path (left positive) [m], integrated from the
-    heading difference to the path less its slow part (the DR's heading error)."""
+    heading difference to the path less its slow part."""
     heading_offset: float = 0.0
-    """The slow part of DR heading minus path heading (ψ0 error, bias drift) [rad]."""
+    """The slow part δ of DR heading minus path heading (ψ0 error, gyro drift) [rad]."""
+    heading_offset_rate: float = 0.0
+    """Its slope [rad/m] (a gyro bias)."""
+    lateral_residual_m: float = 0.0
+    """The last batch's lateral residual r_n [m] (the lane-change spawn gate)."""
     anchor_m: float = 0.0
-    """DR distance where the lateral comparison (re)started [m]: the outage start, or where
-    the path left a junction (a turn changes the driver's offset and the DR's heading error)."""
+    """DR distance where the lateral comparison (re)started [m]: the outage start, or where the
+    path left a junction (a turn changes the DR's heading error)."""
     anchor_lane: int = -1
     """The lane where it (re)started."""
 

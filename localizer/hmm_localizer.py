@@ -25,12 +25,14 @@ from localizer.outage_start import OutageStart
 
 HMM_OBSERVATION_PERIOD_S = 0.1
 """One observation every this long [s] (10 Hz)."""
-HMM_OBS_NOISE_M = 2.0
+HMM_OBS_NOISE_M = 3.0
 """Standard deviation of an observation (the DR position) from the lane [m]."""
-HMM_MAX_DIST_M = 20.0
+HMM_MAX_DIST_M = 30.0
 """States farther than this from an observation are not considered [m]."""
 HMM_LATTICE_WIDTH = 10
 """States kept per observation [-]."""
+HMM_HEADING_PRIOR_M = 10.0
+"""The first observation lies this far behind the last fix along ψ0 [m]."""
 HMM_NODE_SPACING_M = 5.0
 """Lanes are resampled to nodes at most this far apart: the matcher finds its candidate states
 through nodes near the observation [m]."""
@@ -98,7 +100,7 @@ class HmmEstimator:
                     hmm_map.add_edge(node - 1, node)
                 node += 1
             ends[i] = (first, node - 1)
-        for i, (first_i, last_i) in ends.items():
+        for i, (_first_i, last_i) in ends.items():
             for j in self.graph.successors[i]:
                 if j not in ends:
                     continue
@@ -109,7 +111,13 @@ class HmmEstimator:
         self._matcher = DistanceMatcher(hmm_map, max_dist=HMM_MAX_DIST_M,
                                         obs_noise=HMM_OBS_NOISE_M, non_emitting_states=True,
                                         max_lattice_width=HMM_LATTICE_WIDTH)
-        self._observe(outage.t, 0.0, 0.0, first=True)
+        # the direction of travel, as the last two fixes give it: an observation behind the
+        # last fix along ψ0 (else the first state may be a lane of the other direction)
+        back = HMM_HEADING_PRIOR_M
+        self._path.append((-back * math.sin(outage.heading_rad),
+                           -back * math.cos(outage.heading_rad)))
+        self._matcher.match(list(self._path))
+        self._observe(outage.t, 0.0, 0.0)
         return self._point if math.isfinite(self._point[0]) else outage.first_point
 
     def place(self, start_m: float, ends: BatchEnds
@@ -131,14 +139,13 @@ class HmmEstimator:
         """The last matched point (the HMM does not walk along the map)."""
         return self._point
 
-    def _observe(self, t: float, x: float, y: float, first: bool = False
-                 ) -> tuple[float, float] | None:
+    def _observe(self, t: float, x: float, y: float) -> tuple[float, float] | None:
         """Add the observation (x, y) [m]; the best state's point there, None if none."""
         self._last_obs_t = t
         self._path.append((y, x))
         # a copy each time: the matcher keeps the list it is given and extends its lattice only
         # when the new path is longer than that one
-        self._matcher.match(list(self._path), expand=not first)
+        self._matcher.match(list(self._path), expand=True)
         column = self._matcher.lattice.get(len(self._path) - 1)
         best = None
         if column is not None:

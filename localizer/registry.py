@@ -28,6 +28,9 @@ LOCALIZERS: dict[str, type[OnlineLocalizer]] = {
 }
 """Name → class, in table order (the paper's first)."""
 
+PEER_LOCALIZERS = ("hmm",)
+"""Peer baselines from other libraries (optional extras): run when named, not by ``all``."""
+
 LOCALIZER_DESCRIPTIONS: dict[str, str] = {name: cls.description for name, cls in LOCALIZERS.items()}
 """Name → one-line description (the class's ``description``)."""
 

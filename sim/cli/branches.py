@@ -5,7 +5,8 @@ Two sweeps of the same scenarios and seeds on one profile, ``localizer.route`` =
 estimate left on the true lane, the commit distance past the fork (median, max), the wrong-
 branch distance, the share of batch ends on the true lane, the paper's localizer's RMSE X/Y with
 the route unknown over the same with the route known, and the localizer's cost per step with
-the route unknown over known (seed 0, re-fed from the recorded drive). Written beside the
+the route unknown over known (seed 0, re-fed from the recorded drive); beside them the same for
+the HMM peer (``--localizer hmm``, over ``--hmm-seeds`` seeds: it is slow). Written beside the
 unknown sweep as ``branches.csv`` and ``branches.md``.
 """
 
@@ -35,6 +36,8 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--results-dir", type=Path, default=None,
                    help="where sweeps/ goes (default: results/ of this checkout)")
     p.add_argument("--no-cost", action="store_true", help="skip the cost measurement")
+    p.add_argument("--hmm-seeds", type=int, default=3, metavar="K",
+                   help="seeds of the HMM peer beside (slow; 0: none; default 3)")
     p.set_defaults(handler=cmd_branches)
 
 
@@ -59,7 +62,8 @@ def cmd_branches(args: argparse.Namespace) -> int:
         runs[route] = pd.read_parquet(outcome.folder / "runs.parquet")
         folder = outcome.folder
     cost = {} if args.no_cost else cost_ratios(args, scenarios)
-    table = branch_table(runs["known"], runs["unknown"], cost)
+    peer = peer_runs(args, scenarios) if args.hmm_seeds > 0 else None
+    table = branch_table(runs["known"], runs["unknown"], cost, peer)
     text = format_branch_table(table)
     print(f"\nprofile {args.profile}, {args.seeds} seeds; route unknown vs known (the paper's "
           "localizer)")
@@ -77,6 +81,30 @@ def scenario_names(names: list[str], root: Path | None) -> list[str]:
     for name in names:
         out += [s.name for s in resolve(None if name == "paper" else [name], root)]
     return list(dict.fromkeys(out))
+
+
+def peer_runs(args: argparse.Namespace, scenario_names: list[str]):
+    """The HMM peer's metrics (``hmm_*``) with the route unknown, one row per scenario x seed
+    (seeds 0..``--hmm-seeds`` - 1), run in this process."""
+    import dataclasses
+
+    import pandas as pd
+
+    from sim.loop.closed_loop import run_scenario
+    from sim.scenario.loading import resolve
+    from sim.scenario.overrides import parse_assignment
+    from sim.scenario.sensor_profile import load_profile
+
+    profile = load_profile(args.profile, dict(parse_assignment(a) for a in args.set))
+    profile = dataclasses.replace(profile, localizer=dataclasses.replace(profile.localizer,
+                                                                        route="unknown"))
+    rows = []
+    for scenario in resolve(scenario_names, getattr(args, "scenarios_dir", None)):
+        for seed in range(args.hmm_seeds):
+            result = run_scenario(scenario, profile, seed, localizers=("hmm",))
+            rows.append({"scenario": scenario.name, "seed": seed,
+                         **{k: v for k, v in result.metrics.items() if k.startswith("hmm_")}})
+    return pd.DataFrame(rows)
 
 
 def cost_ratios(args: argparse.Namespace, scenario_names: list[str]) -> dict[str, float]:
@@ -110,4 +138,8 @@ def cost_ratios(args: argparse.Namespace, scenario_names: list[str]) -> dict[str
         cost = localizer_cost_per_step(drive, unknown, ["arc_length"], rounds=3,
                                        lane_graph=graph)["arc_length"]
         out[scenario.name] = cost / base
+        if args.hmm_seeds > 0:
+            hmm = localizer_cost_per_step(drive, unknown, ["hmm"], rounds=1,
+                                          lane_graph=graph)["hmm"]
+            out[f"hmm:{scenario.name}"] = hmm / base
     return out

@@ -31,6 +31,10 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     regress.add_argument("--accept-better", action="store_true",
                          help="let a metric that improved beyond its tolerance pass (default: "
                          "reported as CHANGED, exit 1, so the baseline is updated deliberately)")
+    regress.add_argument("--route", choices=("known", "unknown"), default="known",
+                         help="unknown: the route-unknown baseline (default folder "
+                         "results/baseline/route_unknown/): localizer.route = unknown and the "
+                         "branch metrics too")
     regress.add_argument("--update", action="store_true",
                          help="rewrite the baseline from this run (never done implicitly)")
     regress.set_defaults(handler=cmd_regress)
@@ -41,7 +45,10 @@ def cmd_regress(args: argparse.Namespace) -> int:
     from sim.outputs import regress
     from sim.outputs.report import table_ii, table_localizers
 
-    folder = args.baseline or regress.default_baseline_dir()
+    route = args.route
+    folder = args.baseline or (regress.default_baseline_dir() / regress.ROUTE_UNKNOWN_DIR
+                               if route == "unknown" else regress.default_baseline_dir())
+    metrics = regress.regress_metrics(route)
     overrides = dict(parse_assignment(a) for a in args.set)
     if args.seeds is not None and args.seeds < 1:
         raise ConfigError("--seeds", "", f"must be >= 1, got {args.seeds}")
@@ -51,20 +58,24 @@ def cmd_regress(args: argparse.Namespace) -> int:
                               "file, not overrides")
         profile = args.profile or "paper"
         seeds = list(range(args.seeds or 3))
-        _, means = run_metrics(profile, {}, seeds, args.scenarios_dir)
+        _, means = run_metrics(profile, route_override(route), seeds, args.scenarios_dir)
         regress.write_baseline(folder, profile, seeds, means, args.scenarios_dir,
-                               package_version("arcloc"))
+                               package_version("arcloc"), route)
         print(table_ii(means))
         print(f"\nbaseline written to {display_path(folder)} (profile {profile}, seeds {seeds})")
         return 0
     header = regress.load_header(folder)
-    tolerances = regress.load_tolerances(folder)
-    baseline = regress.load_baseline_metrics(folder)
+    if header["route"] != route:
+        raise ConfigError(folder / regress.BASELINE_HEADER, "route", f"the baseline is of route "
+                          f"{header['route']}, not {route} (--route)")
+    tolerances = regress.load_tolerances(folder, metrics)
+    baseline = regress.load_baseline_metrics(folder, metrics)
     profile = args.profile or header["profile"]
     seeds = list(range(args.seeds)) if args.seeds else list(header["seeds"])
-    _, means = run_metrics(profile, overrides, seeds, args.scenarios_dir)
+    _, means = run_metrics(profile, {**overrides, **route_override(route)}, seeds,
+                           args.scenarios_dir)
     verdicts = regress.compare(means, baseline, tolerances, folder / regress.BASELINE_METRICS,
-                               args.accept_better)
+                               args.accept_better, metrics)
     print(regress.verdict_table(verdicts))
     print()
     print(table_ii(means))
@@ -89,6 +100,11 @@ def cmd_regress(args: argparse.Namespace) -> int:
                   f"{v.baseline:.4f} m, better than the tolerance ({v.allowed:.4f}) allows: "
                   "record it with --update, or pass --accept-better")
     return 1 if failed else 0
+
+
+def route_override(route: str) -> dict[str, Any]:
+    """The profile override a baseline of ``route`` runs with (none for the known route)."""
+    return {"localizer.route": route} if route != "known" else {}
 
 
 def run_metrics(profile_name: str, overrides: dict[str, Any], seeds: list[int],

@@ -28,7 +28,8 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
                      help="where runs/ goes (default: results/ of this checkout)")
     run.add_argument("--localizer", "-l", action="append", default=[], metavar="NAME",
                      help="also run this localizer beside the paper's (repeatable; 'all'): "
-                     "heading_profile, projection")
+                     "heading_profile, projection, branch; the peer hmm (pip install "
+                     "'arcloc[peers]') only by name")
     run.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
     run.add_argument("--no-traces", action="store_true", help="skip traces.parquet")
     run.set_defaults(handler=cmd_run)
@@ -104,11 +105,13 @@ def _run_all(args: argparse.Namespace, profile, overrides: dict, scenarios: list
 
 
 def resolve_localizers(names: list[str]) -> tuple[str, ...]:
-    """``--localizer`` values: names of the registry or ``all``; the paper's always first."""
-    from localizer.registry import LOCALIZERS
-    from sim.loop.build import PAPER_LOCALIZER
+    """``--localizer`` values: names of the registry or ``all`` (every one but the peers, which
+    are named one by one); the paper's always first."""
+    from localizer.registry import LOCALIZERS, PEER_LOCALIZERS
+    from sim.loop.build import PAPER_LOCALIZER, localizer_names
 
-    chosen = list(LOCALIZERS) if "all" in names else names
+    all_ours = [n for n in LOCALIZERS if n not in PEER_LOCALIZERS]
+    chosen = [*all_ours, *(n for n in names if n != "all")] if "all" in names else names
     for name in chosen:
         if name not in LOCALIZERS:
             import difflib
@@ -117,4 +120,4 @@ def resolve_localizers(names: list[str]) -> tuple[str, ...]:
             hint = f"; did you mean {close[0]}?" if close else ""
             raise ConfigError("--localizer", name, f"unknown localizer; known: "
                               f"{', '.join(LOCALIZERS)}, all{hint}")
-    return tuple(dict.fromkeys([PAPER_LOCALIZER, *chosen]))
+    return localizer_names(tuple(dict.fromkeys([PAPER_LOCALIZER, *chosen])))

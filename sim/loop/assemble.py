@@ -15,6 +15,7 @@ from sim.loop.build import RunSetup
 from sim.loop.trace import Trace
 from sim.outputs.branch_metrics import branch_metrics
 from sim.outputs.metrics import outage_metrics
+from sim.scenario.lane_change import lanes_with_change
 from sim.scenario.lane_graph import fork_route_position
 from sim.scenario.lane_map import net_to_lonlat
 
@@ -96,12 +97,16 @@ def run_branch_metrics(setup: RunSetup, trace: Trace) -> dict[str, float]:
     """Branch choice (:mod:`sim.outputs.branch_metrics`) of every localizer that matched on
     the lane graph, as ``mm_<metric>`` for the paper's and ``<name>_<metric>`` for the others."""
     chain = setup.lane_chain
+    lane_ids, lane_start_m = chain.lane_ids, chain.lane_start_m
+    if setup.scenario.lane_change is not None:  # the truth's lane: the target from half way
+        lane_ids, lane_start_m = lanes_with_change(lane_ids, lane_start_m,
+                                                   setup.scenario.lane_change)
     rear = setup.profile.vehicle.front_bumper_to_rear_axle_m
     truth_pos = trace.route_pos - rear
     fork_m = fork_route_position(setup.lane_graph, chain.lane_ids, chain.lane_start_m,
                                  setup.scenario.outage_start_m - rear)
     graph = setup.lane_graph
-    roads = tuple(graph.road_of(graph.index(lane)) for lane in chain.lane_ids)
+    roads = tuple(graph.road_of(graph.index(lane)) for lane in lane_ids)
     out: dict[str, float] = {}
     for k, (name, loc) in enumerate(zip(setup.names, setup.localizers, strict=True)):
         if not hasattr(loc.estimator, "branch_columns"):
@@ -109,7 +114,7 @@ def run_branch_metrics(setup: RunSetup, trace: Trace) -> dict[str, float]:
         log = loc.estimator.branch_columns()
         prefix = "mm" if k == 0 else name
         values = branch_metrics(log["t"], log["best_lane"], log["committed_road"], trace.t,
-                                truth_pos, chain.lane_ids, chain.lane_start_m, roads, fork_m)
+                                truth_pos, lane_ids, lane_start_m, roads, fork_m)
         out.update({f"{prefix}_{key}": v for key, v in values.items()})
     return out
 

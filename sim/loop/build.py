@@ -17,6 +17,7 @@ from localizer.registry import LOCALIZERS, make_localizer
 from localizer.signals import SIGNAL_CODES
 from sim.errors import ConfigError
 from sim.loop.frame_feed import LocalizerFeed
+from sim.scenario.lane_change import lane_change_shift
 from sim.scenario.lane_graph import build_lane_graph
 from sim.scenario.lane_map import LaneChain, build_lane_chain, route_edges
 from sim.scenario.loading import Scenario
@@ -31,6 +32,7 @@ from sim.sensors.gps_receiver import GpsReceiver
 from sim.sensors.noise_streams import run_seed_sequence
 from sim.world.bicycle_truth import BicycleTruth
 from sim.world.dynamic_truth import PursuitDriver
+from sim.world.lane_change import lane_change_centerline
 from sim.world.path_follower import EXTENSION_M, drive_path, pursued_path
 from sim.world.sumo_driver import SumoDriver
 from sim.world.surface_progress import route_road
@@ -111,14 +113,19 @@ def build_world(scenario: Scenario, profile: SensorProfile, net_file: Path, chai
     the driver's lateral wander, drawn from ``rng_driver``), from the rear axle's start."""
     vehicle, dt = profile.vehicle, profile.step_s
     rear_axle = vehicle.front_bumper_to_rear_axle_m
+    centerline = chain.xy  # what the driver pursues: the chain, or a lane change off it
+    if scenario.lane_change is not None:
+        shift = lane_change_shift(net_file, chain, scenario.lane_change, scenario.run_end_m,
+                                  scenario.path)
+        centerline = lane_change_centerline(chain.xy, scenario.lane_change, shift)
     start = scenario.depart_pos_m - rear_axle  # [m] route position of the rear axle
     if profile.world.dynamic:  # the driver steers the car in the time domain, in the loop
-        return DynamicWorld(pursued_path(chain.xy, profile.driver, rng_driver), EXTENSION_M,
+        return DynamicWorld(pursued_path(centerline, profile.driver, rng_driver), EXTENSION_M,
                             start, profile.world.dynamics, PursuitDriver.like(profile.driver),
                             dt, route_road(net_file, chain.lane_ids))
     # The driver's path depends on the map and the planned speeds, not on SUMO: driven once,
     # before the loop.
-    plan = drive_path(chain.xy, start, scenario.run_end_m - scenario.depart_pos_m + PLAN_MARGIN_M,
+    plan = drive_path(centerline, start, scenario.run_end_m - scenario.depart_pos_m + PLAN_MARGIN_M,
                       speed_profile, rear_axle, vehicle, profile.driver, rng_driver)
     return KinematicWorld(BicycleTruth(plan, vehicle.wheelbase_m, dt))
 

@@ -20,13 +20,32 @@ hypothesis on the true lane at the outage's end), commit distance [m] (route pos
 fork at which the committed road — the branch — became, for good, the true one; NaN if it never
 did), wrong
 branch distance [m] (travel while the best hypothesis was on a lane off the route), true lane
-share [-] (batch ends whose best lane is the true one)."""
+share [-] (batch ends whose best lane is the true one; the chain's lane before or after it
+counts within :data:`BOUNDARY_TOLERANCE_M` of their boundary)."""
 
 
 def chain_positions(chain_lane_ids: tuple[str, ...], lane_ids: np.ndarray) -> np.ndarray:
     """Each lane id's index in the chain, -1 for a lane off the route."""
     where = {lane: k for k, lane in enumerate(chain_lane_ids)}
     return np.array([where.get(lane, -1) for lane in lane_ids], dtype=np.int64)
+
+
+BOUNDARY_TOLERANCE_M = 3.0
+"""An estimate on the chain's lane before or after the truth's counts as on the true lane
+within this distance of their boundary [m] (along-track error at a lane boundary)."""
+
+
+def on_true_lane(best_k: np.ndarray, true_k: np.ndarray, pos: np.ndarray, starts: np.ndarray
+                 ) -> np.ndarray:
+    """Whether each estimate's chain index ``best_k`` is the truth's ``true_k`` at route
+    position ``pos`` [m], or the neighbouring chain lane within :data:`BOUNDARY_TOLERANCE_M`
+    of the boundary between them."""
+    last = len(starts) - 1
+    begin = starts[np.clip(true_k, 0, last)]
+    end = np.where(true_k < last, starts[np.clip(true_k + 1, 0, last)], np.inf)
+    return (best_k >= 0) & ((best_k == true_k)
+                            | ((best_k == true_k + 1) & (end - pos <= BOUNDARY_TOLERANCE_M))
+                            | ((best_k == true_k - 1) & (pos - begin <= BOUNDARY_TOLERANCE_M)))
 
 
 def branch_metrics(log_t: np.ndarray, best_lane: np.ndarray, committed_road: np.ndarray,
@@ -42,7 +61,7 @@ def branch_metrics(log_t: np.ndarray, best_lane: np.ndarray, committed_road: np.
     pos = np.interp(log_t, truth_t, truth_pos_m)
     true_k = np.searchsorted(np.asarray(chain_lane_start_m), pos, side="right") - 1
     best_k = chain_positions(chain_lane_ids, best_lane)
-    on_true = (best_k >= 0) & (np.abs(best_k - true_k) <= 1)
+    on_true = on_true_lane(best_k, true_k, pos, np.asarray(chain_lane_start_m))
     roads = np.asarray(chain_roads, dtype=object)
     last = len(roads) - 1
     committed_true = np.zeros(len(log_t), dtype=bool)

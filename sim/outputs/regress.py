@@ -32,6 +32,18 @@ REGRESS_LOCALIZERS = ("heading_profile", "projection")
 # Table II, every metric of the paper's localizer ("mm") and of the others above.
 LOWER_IS_BETTER = tuple(f"dr_{m.name}" for m in METRICS if m.paper) + tuple(
     f"{prefix}_{m.name}" for prefix in ("mm", *REGRESS_LOCALIZERS) for m in METRICS)
+# With the route unknown (a baseline whose header says route = "unknown"), the paper's
+# localizer's branch choice as well.
+BRANCH_LOWER_IS_BETTER = ("mm_commit_distance_m", "mm_wrong_branch_distance_m")
+BRANCH_HIGHER_IS_BETTER = ("mm_exit_correct", "mm_true_lane_share")
+ROUTE_UNKNOWN_DIR = "route_unknown"  # the unknown-route baseline, a folder of the baseline's
+
+
+def regress_metrics(route: str = "known") -> tuple[str, ...]:
+    """The metrics under regression control for a baseline of ``route``."""
+    if route == "unknown":
+        return LOWER_IS_BETTER + BRANCH_LOWER_IS_BETTER + BRANCH_HIGHER_IS_BETTER
+    return LOWER_IS_BETTER
 
 
 @dataclass(frozen=True)
@@ -51,19 +63,25 @@ class Verdict:
     now: float
     allowed: float
     accept_better: bool = False  # an improvement beyond the tolerance passes (--accept-better)
+    higher_is_better: bool = False  # e.g. mm_exit_correct
 
     @property
     def delta(self) -> float:
         return self.now - self.baseline
 
     @property
+    def loss(self) -> float:
+        """How much worse than the baseline (negative: better)."""
+        return -self.delta if self.higher_is_better else self.delta
+
+    @property
     def worse(self) -> bool:
-        return not math.isfinite(self.now) or self.delta > self.allowed
+        return not math.isfinite(self.now) or self.loss > self.allowed
 
     @property
     def better(self) -> bool:
         """Improved beyond the tolerance: a change too, to be recorded deliberately."""
-        return math.isfinite(self.now) and self.delta < -self.allowed
+        return math.isfinite(self.now) and self.loss < -self.allowed
 
     @property
     def passed(self) -> bool:
@@ -84,8 +102,10 @@ def default_baseline_dir() -> Path:
     return default_results_dir() / "baseline"
 
 
-def load_tolerances(folder: Path) -> dict[str, Tolerance]:
-    """Per-metric tolerances from ``tolerances.toml``: a ``[default]`` and ``[metric.<name>]``."""
+def load_tolerances(folder: Path, metrics: tuple[str, ...] = LOWER_IS_BETTER
+                    ) -> dict[str, Tolerance]:
+    """Per-metric tolerances from ``tolerances.toml``: a ``[default]`` and ``[metric.<name>]``
+    (names among ``metrics``)."""
     path = folder / TOLERANCES
     top = Table(load_toml(path), path)
 
@@ -96,11 +116,11 @@ def load_tolerances(folder: Path) -> dict[str, Tolerance]:
 
     default = read(top.table("default"))
     metric_table = top.table("metric", {})
-    tolerances = {m: default for m in LOWER_IS_BETTER}
+    tolerances = {m: default for m in metrics}
     for name in metric_table.names():
-        if name not in LOWER_IS_BETTER:
+        if name not in metrics:
             raise metric_table.error(name, "not a regression metric; known: "
-                                     + ", ".join(LOWER_IS_BETTER))
+                                     + ", ".join(metrics))
         tolerances[name] = read(metric_table.table(name))
     metric_table.finish()
     top.finish()
@@ -109,17 +129,19 @@ def load_tolerances(folder: Path) -> dict[str, Tolerance]:
 
 def compare(means: pd.DataFrame, baseline: pd.DataFrame,
             tolerances: dict[str, Tolerance], source: Path,
-            accept_better: bool = False) -> list[Verdict]:
+            accept_better: bool = False, metrics: tuple[str, ...] = LOWER_IS_BETTER
+            ) -> list[Verdict]:
     verdicts = []
     base = {(r.scenario, r.metric): r.value for r in baseline.itertuples(index=False)}
     for row in means.itertuples(index=False):
-        for metric in LOWER_IS_BETTER:
+        for metric in metrics:
             key = (row.scenario, metric)
             if key not in base:
                 raise ConfigError(source, f"{row.scenario}/{metric}", "not in the baseline; "
                                   "rerun with --update after checking the change")
             verdicts.append(Verdict(row.scenario, metric, base[key], float(getattr(row, metric)),
-                                    tolerances[metric].allowed(base[key]), accept_better))
+                                    tolerances[metric].allowed(base[key]), accept_better,
+                                    metric in BRANCH_HIGHER_IS_BETTER))
     return verdicts
 
 
@@ -153,13 +175,14 @@ def write_junit(path: Path, verdicts: list[Verdict]) -> None:
 
 
 def write_baseline(folder: Path, profile_name: str, seeds: list[int], means: pd.DataFrame,
-                   scenarios_dir: Path | None, version: str) -> None:
-    """``--update``: the metrics and a header recording the version and configuration."""
+                   scenarios_dir: Path | None, version: str, route: str = "known") -> None:
+    """``--update``: the metrics and a header recording the version and configuration (and
+    the route, when unknown)."""
     from sim.atomic_files import write_atomic
     from sim.scenario.sensor_profile import profile_path
 
     folder.mkdir(parents=True, exist_ok=True)
-    long = means.melt(id_vars=["scenario"], value_vars=list(LOWER_IS_BETTER),
+    long = means.melt(id_vars=["scenario"], value_vars=list(regress_metrics(route)),
                       var_name="metric", value_name="value")
     long = long.sort_values(["scenario", "metric"], kind="stable")
     write_atomic(folder / BASELINE_METRICS,
@@ -172,6 +195,7 @@ def write_baseline(folder: Path, profile_name: str, seeds: list[int], means: pd.
         f'profile_sha256 = "{hashlib.sha256(profile_file.read_bytes()).hexdigest()}"\n'
         f"seeds = {seeds}\n"
         f"scenarios = {list(means['scenario'])}\n".replace("'", '"')
+        + (f'route = "{route}"\n' if route != "known" else "")
     )
     write_atomic(folder / BASELINE_HEADER, lambda p: p.write_text(header))
     if not (folder / TOLERANCES).exists():
@@ -198,6 +222,7 @@ def load_header(folder: Path) -> dict[str, Any]:
         "profile_sha256": top.string("profile_sha256", ""),
         "seeds": top.number_list("seeds", min_length=1, minimum=0),
         "scenarios": top.string_list("scenarios", []),
+        "route": top.string("route", "known", choices=("known", "unknown")),
     }
     top.finish()
     if not all(float(s).is_integer() for s in header["seeds"]):
@@ -206,7 +231,8 @@ def load_header(folder: Path) -> dict[str, Any]:
     return header
 
 
-def load_baseline_metrics(folder: Path) -> pd.DataFrame:
+def load_baseline_metrics(folder: Path, metrics: tuple[str, ...] = LOWER_IS_BETTER
+                          ) -> pd.DataFrame:
     """``metrics.csv`` (scenario, metric, value), validated: readable UTF-8 CSV with exactly
     those columns, known metrics and finite values; any problem names the file and the row."""
     path = folder / BASELINE_METRICS
@@ -227,7 +253,7 @@ def load_baseline_metrics(folder: Path) -> pd.DataFrame:
                           f"{','.join(map(str, frame.columns))}")
     values = pd.to_numeric(frame["value"], errors="coerce")
     for i, (metric, value) in enumerate(zip(frame["metric"], values, strict=True)):
-        if metric not in LOWER_IS_BETTER:
+        if metric not in metrics:
             raise ConfigError(path, f"row {i + 2}", f"{metric!r} is not a regression metric")
         if not math.isfinite(value):
             raise ConfigError(path, f"row {i + 2}", f"value {frame['value'][i]!r} is not a "

@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from sim.errors import ConfigError
+from sim.scenario.lane_change import LaneChange
 from sim.scenario.netconvert_options import geometry_options
 from sim.scenario.overrides import apply_overrides
 from sim.scenario.speed_profile import SpeedProfile
@@ -63,6 +64,7 @@ class Scenario:
     maneuver_end_m: float         # [m]
     outage_start_m: float         # [m] GPS lost from here on
     run_end_m: float              # [m] the run stops here
+    lane_change: LaneChange | None = None  # [maneuver] lane_change: the driver changes lane
 
 
 def default_scenarios_root() -> Path:
@@ -135,6 +137,8 @@ def load_scenario(path: Path, geometry: Geometry | None = None,
     maneuver = top.table("maneuver")
     m_start = maneuver.number("start_m", minimum=0.0, unit="m")
     m_end = maneuver.number("end_m", minimum=0.0, unit="m")
+    lane_change = read_lane_change(maneuver.table("lane_change")) if maneuver.has(
+        "lane_change") else None
     maneuver.finish()
     outage = top.table("outage")
     outage_start = outage.number("start_m", minimum=0.0, unit="m")
@@ -153,14 +157,31 @@ def load_scenario(path: Path, geometry: Geometry | None = None,
     if m_end > run_end:
         raise ConfigError(path, "maneuver.end_m", f"must be <= run.end_m ({run_end:g} m)")
     profile.check_covers(depart, run_end, path)
+    if lane_change is not None:
+        if lane_change.to_lane == lane:
+            raise ConfigError(path, "maneuver.lane_change.to_lane", f"is the route's lane "
+                              f"({lane}): a lane change needs another lane")
+        if not depart < lane_change.at_m < lane_change.at_m + lane_change.length_m < run_end:
+            raise ConfigError(path, "maneuver.lane_change.at_m", "the lane change must lie "
+                              f"between route.depart_pos_m ({depart:g} m) and run.end_m "
+                              f"({run_end:g} m)")
 
     return Scenario(
         name=f"{geometry.name}/{path.stem}", path=path, geometry=geometry, paper_id=paper_id,
         description=description, route_edges=edges, route_from=route_from,
         route_to=route_to, lane=lane, depart_pos_m=depart,
         speed_profile=profile, maneuver_start_m=m_start, maneuver_end_m=m_end,
-        outage_start_m=outage_start, run_end_m=run_end,
+        outage_start_m=outage_start, run_end_m=run_end, lane_change=lane_change,
     )
+
+
+def read_lane_change(t: Table) -> LaneChange:
+    """``[maneuver] lane_change = {at_m, to_lane, length_m}``, validated."""
+    change = LaneChange(at_m=t.number("at_m", minimum=0.0, maximum=100_000.0, unit="m"),
+                        to_lane=t.integer("to_lane", minimum=0, maximum=31),
+                        length_m=t.number("length_m", minimum=5.0, maximum=1000.0, unit="m"))
+    t.finish()
+    return change
 
 
 def discover(root: Path | None = None) -> dict[str, Path]:

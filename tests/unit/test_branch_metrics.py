@@ -23,9 +23,10 @@ def metrics(best, committed):
                           TRUTH_POS, CHAIN, STARTS, ROADS, fork_m=100.0)
 
 
-def test_right_all_along() -> None:
+def test_right_all_along_but_late_at_the_junction() -> None:
+    # at 120 m the truth is 10 m into b: the estimate on the junction lane is off the true lane
     m = metrics(["a"] * 4 + [":j"] + ["b"] * 5, ["a"] * 4 + [""] + ["b"] * 5)
-    assert m["exit_correct"] == 1.0 and m["true_lane_share"] == 1.0
+    assert m["exit_correct"] == 1.0 and m["true_lane_share"] == 0.9
     assert m["wrong_branch_distance_m"] == 0.0
     assert m["commit_distance_m"] == 50.0  # committed at 150 m, the fork at 100 m
 
@@ -41,3 +42,10 @@ def test_a_wrong_branch_then_the_true_one() -> None:
 def test_never_on_the_true_branch() -> None:
     m = metrics(["a"] * 4 + ["x"] * 6, ["a"] * 4 + ["x"] * 6)
     assert m["exit_correct"] == 0.0 and math.isnan(m["commit_distance_m"])
+
+
+def test_the_lane_before_counts_near_the_boundary_only() -> None:
+    t = np.array([10.2, 11.5])  # 102 m and 115 m: 2 m and 15 m past the start of :j / b
+    m = branch_metrics(t, np.array(["a", ":j"], object), np.array(["A", ":J"], object),
+                       TRUTH_T, TRUTH_POS, CHAIN, STARTS, ROADS, fork_m=100.0)
+    assert m["true_lane_share"] == 0.5
