@@ -19,9 +19,11 @@ test: $(STAMP)
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/python -m pytest -q
 	MPLBACKEND=Agg $(VENV)/bin/arcloc regress --junit results/regress/junit.xml
+	MPLBACKEND=Agg $(VENV)/bin/arcloc regress --route unknown --junit results/regress/junit_route_unknown.xml
 
 regress: $(STAMP)
 	MPLBACKEND=Agg $(VENV)/bin/arcloc regress --junit results/regress/junit.xml
+	MPLBACKEND=Agg $(VENV)/bin/arcloc regress --route unknown --junit results/regress/junit_route_unknown.xml
 
 bench: $(STAMP)
 	$(VENV)/bin/arcloc bench
