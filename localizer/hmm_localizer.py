@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import logging
 import math
+from typing import NamedTuple
 
 import numpy as np
 
@@ -47,6 +48,17 @@ def require_leuvenmapmatching() -> None:
         raise ImportError(f"the hmm localizer needs leuvenmapmatching: {PEERS_EXTRA}") from None
 
 
+class HmmState(NamedTuple):
+    """:attr:`HmmEstimator.matcher`: x, y [m], the best state's node, and the arc-length
+    matcher's end-of-map fields (never set)."""
+
+    x: float
+    y: float
+    segment_index: int
+    end_of_map: bool
+    leftover_beyond_end_m: float
+
+
 def densified(xy: np.ndarray, spacing_m: float) -> np.ndarray:
     """The polyline ``xy`` [m] with points inserted so that no segment exceeds ``spacing_m``
     [m] (its own vertices kept)."""
@@ -77,6 +89,7 @@ class HmmEstimator:
         self._path: list[tuple[float, float]] = []
         self._last_obs_t = -math.inf
         self._point = (math.nan, math.nan)
+        self._node = -1
 
     def start(self, outage: OutageStart) -> tuple[float, float]:
         from leuvenmapmatching.map.inmem import InMemMap
@@ -135,6 +148,12 @@ class HmmEstimator:
             ys.append(None if point is None else point[1])
         return xs, ys, [False] * len(xs)
 
+    @property
+    def matcher(self) -> HmmState:
+        """The matched state as the arc-length matcher's attributes read (for the checks that
+        compare localizers' states): the last matched point, the best state's node."""
+        return HmmState(*self._point, self._node, False, 0.0)
+
     def lookahead(self, s_m: float) -> tuple[float, float]:
         """The last matched point (the HMM does not walk along the map)."""
         return self._point
@@ -156,6 +175,7 @@ class HmmEstimator:
             return None
         py, px = best.edge_m.pi
         self._point = (float(px), float(py))
+        self._node = best.edge_m.l1
         lane = self._lane_of_node.get(best.edge_m.l1)
         self.best_lane = self.graph.lane_ids[lane] if lane is not None else ""
         return self._point
