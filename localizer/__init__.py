@@ -5,7 +5,9 @@ CAN frames in CAN units, GPS fixes in lat/lon, and the lane centerline in lat/lo
 
 Localizers (:data:`LOCALIZERS`, same API): :class:`ArcLengthLocalizer` (the paper),
 :class:`HeadingProfileLocalizer` (arc length + along-track fixes from the heading profile in
-bends), :class:`ProjectionLocalizer` (classic point-to-curve matching); plain dead reckoning is
+bends), :class:`ProjectionLocalizer` (classic point-to-curve matching), :class:`BranchLocalizer`
+(multi-hypothesis arc length on a :class:`LaneGraph`: the route unknown), the peer
+``HmmLocalizer`` (``localizer.hmm_localizer``, optional extra); plain dead reckoning is
 the ``dr_x``/``dr_y`` each carries. Each is an :class:`OnlineLocalizer` (GNSS phase, outage
 detection and initialization into an :class:`OutageStart`, dead reckoning, batches, blocks of
 frames) running its own estimator (:mod:`localizer.estimator`): :class:`ArcLengthEstimator`,
@@ -47,13 +49,16 @@ Conventions:
 
 from localizer.arc_length_localizer import ArcLengthEstimator, ArcLengthLocalizer
 from localizer.arc_length_matcher import ArcLengthMatcher, circle_line_roots
-from localizer.config import BETWEEN_BATCHES_MODES, HEADING_SOURCES, LocalizerConfig
+from localizer.branch_estimator import BranchEstimator
+from localizer.branch_localizer import BranchLocalizer
+from localizer.config import BETWEEN_BATCHES_MODES, HEADING_SOURCES, ROUTE_MODES, LocalizerConfig
 from localizer.dead_reckoning import DeadReckoner
 from localizer.errors import LocalizationError
 from localizer.estimate import Estimate, FrameEstimates
 from localizer.heading_profile import MapHeadingProfile, MapTurn
 from localizer.heading_profile_localizer import HeadingProfileEstimator, HeadingProfileLocalizer
 from localizer.kinematics import advance_arc, wrap_heading, yaw_rate_from_steering
+from localizer.lane_graph import LaneGraph
 from localizer.online_localizer import (
     PHASE_GPS,
     PHASE_OUTAGE,
@@ -89,6 +94,7 @@ __all__ = [
     "PHASE_OUTAGE",
     "PHASE_WAITING_FOR_GPS",
     "RAD_PER_DEG",
+    "ROUTE_MODES",
     "SIGNAL_CODES",
     "STEERING_WHEEL_ANGLE",
     "STEERING_WHEEL_RATE",
@@ -97,6 +103,8 @@ __all__ = [
     "ArcLengthEstimator",
     "ArcLengthLocalizer",
     "ArcLengthMatcher",
+    "BranchEstimator",
+    "BranchLocalizer",
     "CanFrame",
     "DeadReckoner",
     "Estimate",
@@ -104,6 +112,7 @@ __all__ = [
     "GpsFix",
     "HeadingProfileEstimator",
     "HeadingProfileLocalizer",
+    "LaneGraph",
     "LocalizationError",
     "LocalizerConfig",
     "MapHeadingProfile",

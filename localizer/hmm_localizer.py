@@ -37,6 +37,8 @@ HMM_HEADING_PRIOR_M = 10.0
 HMM_NODE_SPACING_M = 5.0
 """Lanes are resampled to nodes at most this far apart: the matcher finds its candidate states
 through nodes near the observation [m]."""
+END_OF_MAP_TOLERANCE_M = 0.01
+"""The matched point this close to the end of a dead-end lane is the end of the map [m]."""
 PEERS_EXTRA = "pip install 'arcloc[peers]'"
 
 
@@ -100,6 +102,7 @@ class HmmEstimator:
         lanes = local_lanes(self.graph, outage.tangent_plane)
         hmm_map = InMemMap("lane_graph", use_latlon=False, use_rtree=False, index_edges=True)
         self._lane_of_node: dict[int, int] = {}
+        self._dead_ends: dict[int, tuple[float, float]] = {}  # node -> its (x, y) [m]
         ends: dict[int, tuple[int, int]] = {}  # lane -> (first node, last node)
         node = 0
         for i, lane in enumerate(lanes):
@@ -113,6 +116,8 @@ class HmmEstimator:
                     hmm_map.add_edge(node - 1, node)
                 node += 1
             ends[i] = (first, node - 1)
+            if not self.graph.successors[i]:  # a dead end: past it the map ends
+                self._dead_ends[node - 1] = (float(lane.xy[-1, 0]), float(lane.xy[-1, 1]))
         for i, (_first_i, last_i) in ends.items():
             for j in self.graph.successors[i]:
                 if j not in ends:
@@ -138,21 +143,26 @@ class HmmEstimator:
         """A matched point at each batch end that brings an observation (None elsewhere)."""
         xs: list[float | None] = []
         ys: list[float | None] = []
+        past: list[bool] = []
         for t, x, y, d in zip(ends.t, ends.x, ends.y, ends.distance_m, strict=True):
             point = None
+            was_past = self.end_of_map  # past the map's end the DR carries on, as the paper's
             if t - self._last_obs_t >= HMM_OBSERVATION_PERIOD_S - 1e-9:
                 point = self._observe(t, x, y)
+            if was_past:
+                point = None
             self.branch_log.append((t, d, self.best_lane, self.best_lane, self._road(),
                                     len(self._path), math.nan))
             xs.append(None if point is None else point[0])
             ys.append(None if point is None else point[1])
-        return xs, ys, [False] * len(xs)
+            past.append(self.end_of_map)
+        return xs, ys, past
 
     @property
     def matcher(self) -> HmmState:
         """The matched state as the arc-length matcher's attributes read (for the checks that
         compare localizers' states): the last matched point, the best state's node."""
-        return HmmState(*self._point, self._node, False, 0.0)
+        return HmmState(*self._point, self._node, self.end_of_map, 0.0)
 
     def lookahead(self, s_m: float) -> tuple[float, float]:
         """The last matched point (the HMM does not walk along the map)."""
@@ -176,6 +186,9 @@ class HmmEstimator:
         py, px = best.edge_m.pi
         self._point = (float(px), float(py))
         self._node = best.edge_m.l1
+        end = self._dead_ends.get(best.edge_m.l2 if best.edge_m.l2 is not None else -1)
+        if end is not None and math.dist(end, self._point) < END_OF_MAP_TOLERANCE_M:
+            self.end_of_map = True  # matched onto the end of a lane that leads nowhere
         lane = self._lane_of_node.get(best.edge_m.l1)
         self.best_lane = self.graph.lane_ids[lane] if lane is not None else ""
         return self._point

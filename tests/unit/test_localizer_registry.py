@@ -53,7 +53,7 @@ def drive():
 
 
 def test_registry_names_classes_and_descriptions() -> None:
-    assert list(LOCALIZERS) == ["arc_length", "heading_profile", "projection"]
+    assert list(LOCALIZERS) == ["arc_length", "heading_profile", "projection", "branch", "hmm"]
     assert LOCALIZERS["arc_length"] is ArcLengthLocalizer
     assert set(LOCALIZER_DESCRIPTIONS) == set(LOCALIZERS)
     assert all(d and "\n" not in d for d in LOCALIZER_DESCRIPTIONS.values())
