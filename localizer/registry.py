@@ -11,8 +11,11 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 from localizer.arc_length_localizer import ArcLengthLocalizer
+from localizer.branch_localizer import BranchLocalizer
 from localizer.config import LocalizerConfig
 from localizer.heading_profile_localizer import HeadingProfileLocalizer
+from localizer.hmm_localizer import HmmLocalizer
+from localizer.lane_graph import LaneGraph
 from localizer.online_localizer import OnlineLocalizer
 from localizer.projection_localizer import ProjectionLocalizer
 
@@ -20,8 +23,13 @@ LOCALIZERS: dict[str, type[OnlineLocalizer]] = {
     "arc_length": ArcLengthLocalizer,
     "heading_profile": HeadingProfileLocalizer,
     "projection": ProjectionLocalizer,
+    "branch": BranchLocalizer,
+    "hmm": HmmLocalizer,
 }
 """Name → class, in table order (the paper's first)."""
+
+PEER_LOCALIZERS = ("hmm",)
+"""Peer baselines from other libraries (optional extras): run when named, not by ``all``."""
 
 LOCALIZER_DESCRIPTIONS: dict[str, str] = {name: cls.description for name, cls in LOCALIZERS.items()}
 """Name → one-line description (the class's ``description``)."""
@@ -32,8 +40,10 @@ def make_localizer(
     lane_map_lat: Sequence[float],
     lane_map_lon: Sequence[float],
     config: LocalizerConfig | None = None,
+    lane_graph: LaneGraph | None = None,
 ) -> OnlineLocalizer:
-    """A new localizer of kind ``name`` (a key of :data:`LOCALIZERS`) for one drive.
+    """A new localizer of kind ``name`` (a key of :data:`LOCALIZERS`) for one drive;
+    ``lane_graph`` (every lane of the net) is needed with ``config.route = "unknown"``.
 
     :raises ValueError: for an unknown name (the message lists the known ones).
     """
@@ -41,4 +51,4 @@ def make_localizer(
         cls = LOCALIZERS[name]
     except KeyError:
         raise ValueError(f"unknown localizer {name!r}; known: {', '.join(LOCALIZERS)}") from None
-    return cls(lane_map_lat, lane_map_lon, config)
+    return cls(lane_map_lat, lane_map_lon, config, lane_graph)

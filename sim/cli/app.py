@@ -1,7 +1,7 @@
 """``arcloc`` command line: ``run`` (the paper's six scenarios by default), ``scenarios`` (list),
 ``check``, ``new``, ``regress``, ``bench``, ``sweep``, ``sweep-bench``, ``validate``,
-``export``; one module per command group in this package, each adding its parsers with their
-``handler``. A user error prints one
+``export``, ``branches``; one module per command group in this package, each adding its parsers
+with their ``handler``. A user error prints one
 line and exits 2; an internal error prints one line and a hint to rerun with ``--debug``, and
 exits 1."""
 
@@ -15,6 +15,7 @@ from pathlib import Path
 from sim.child_processes import terminate_like_interrupt
 from sim.cli import (
     bench,
+    branches,
     export,
     fields,
     regress,
@@ -32,7 +33,7 @@ from sim.versions import package_version
 
 # in the order of --help
 COMMAND_MODULES = (run, report, export, scenarios, route, shape, regress, bench, sweep, fields,
-                   validate)
+                   validate, branches)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -13,11 +13,15 @@ from pathlib import Path
 import numpy as np
 
 from localizer import OnlineLocalizer
+from localizer.hmm_localizer import require_leuvenmapmatching
+from localizer.lane_graph import LaneGraph
 from localizer.registry import LOCALIZERS, make_localizer
 from localizer.signals import SIGNAL_CODES
 from sim.errors import ConfigError
 from sim.loop.estimate_steering import EstimateSteering
 from sim.loop.frame_feed import LocalizerFeed
+from sim.scenario.lane_change import lane_change_shift
+from sim.scenario.lane_graph import build_lane_graph
 from sim.scenario.lane_map import LaneChain, build_lane_chain, route_edges
 from sim.scenario.loading import Scenario
 from sim.scenario.map_source import localizer_map
@@ -32,6 +36,7 @@ from sim.sensors.gps_receiver import GpsReceiver
 from sim.sensors.noise_streams import run_seed_sequence
 from sim.world.bicycle_truth import BicycleTruth
 from sim.world.dynamic_truth import PursuitDriver
+from sim.world.lane_change import lane_change_centerline
 from sim.world.path_follower import EXTENSION_M, drive_path, pursued_path
 from sim.world.sumo_driver import SumoDriver, SumoTraffic
 from sim.world.surface_progress import route_road
@@ -49,6 +54,7 @@ class RunSetup:
     scenario: Scenario
     profile: SensorProfile
     lane_chain: LaneChain
+    lane_graph: LaneGraph | None        # the localizers' map with route = "unknown", else None
     speed_profile: SpeedProfile         # the scenario's, scaled by the profile's variation
     localizers: list[OnlineLocalizer]  # the paper's first
     names: tuple[str, ...]              # their names, in the same order
@@ -74,6 +80,11 @@ def localizer_names(requested: tuple[str, ...]) -> tuple[str, ...]:
         if name not in LOCALIZERS:
             raise ConfigError("--localizer", name, f"unknown localizer; known: "
                               f"{', '.join(LOCALIZERS)}")
+        if name == "hmm":
+            try:
+                require_leuvenmapmatching()
+            except ImportError as exc:
+                raise ConfigError("--localizer", name, str(exc)) from None
     return names
 
 
@@ -146,18 +157,23 @@ def build_world(scenario: Scenario, profile: SensorProfile, net_file: Path, chai
     the driver's lateral wander, drawn from ``rng_driver``), from the rear axle's start."""
     vehicle, dt = profile.vehicle, profile.step_s
     rear_axle = vehicle.front_bumper_to_rear_axle_m
+    centerline = chain.xy  # what the driver pursues: the chain, or a lane change off it
+    if scenario.lane_change is not None:
+        shift = lane_change_shift(net_file, chain, scenario.lane_change, scenario.run_end_m,
+                                  scenario.path)
+        centerline = lane_change_centerline(chain.xy, scenario.lane_change, shift)
     start = scenario.depart_pos_m - rear_axle  # [m] route position of the rear axle
     if profile.world.dynamic:  # the driver steers the car in the time domain, in the loop
-        world = DynamicWorld(pursued_path(chain.xy, profile.driver, rng_driver), EXTENSION_M,
+        world = DynamicWorld(pursued_path(centerline, profile.driver, rng_driver), EXTENSION_M,
                              start, profile.world.dynamics, PursuitDriver.like(profile.driver),
                              dt, route_road(net_file, chain.lane_ids))
         if profile.world.driver_uses_estimate:  # on its estimate it keeps to the centerline
             world.steer_estimate_along(pursued_path(
-                chain.xy, dataclasses.replace(profile.driver, wander_std_m=0.0), rng_driver))
+                centerline, dataclasses.replace(profile.driver, wander_std_m=0.0), rng_driver))
         return world
     # The driver's path depends on the map and the planned speeds, not on SUMO: driven once,
     # before the loop.
-    plan = drive_path(chain.xy, start, scenario.run_end_m - scenario.depart_pos_m + PLAN_MARGIN_M,
+    plan = drive_path(centerline, start, scenario.run_end_m - scenario.depart_pos_m + PLAN_MARGIN_M,
                       speed_profile, rear_axle, vehicle, profile.driver, rng_driver)
     return KinematicWorld(BicycleTruth(plan, vehicle.wheelbase_m, dt))
 
@@ -179,8 +195,6 @@ def build_run(scenario: Scenario, profile: SensorProfile, seed: int, cache_dir: 
     bus = CanBus([profile.can[name] for name in CAN_SIGNALS], dt, rng_can)
     bus_code = np.array([SIGNAL_CODES[signal] for signal, _ in CAN_SIGNALS.values()])
     map_lonlat = localizer_map(net_file, chain, profile.map_error, rng_map)
-    located = [make_localizer(n, map_lonlat[:, 1], map_lonlat[:, 0], profile.localizer)
-               for n in names]
     t0 = time.perf_counter()
     world = build_world(scenario, profile, net_file, chain, speed_profile, rng_driver)
     plan_s = time.perf_counter() - t0
@@ -188,6 +202,16 @@ def build_run(scenario: Scenario, profile: SensorProfile, seed: int, cache_dir: 
     # child 10, spawned only with traffic (without, the other streams are as they always were)
     traffic = None if scenario.traffic is None else sumo_traffic(scenario, net_file,
                                                                  seq.spawn(1)[0])
+    graph = None
+    if profile.localizer.route == "unknown":  # the map is the whole net's lane graph
+        # the next child (10 without traffic)
+        graph = build_lane_graph(net_file, chain.proj_parameter, profile.map_error,
+                                 np.random.default_rng(seq.spawn(1)[0]))
+        # the GNSS phase's lane (its heading fallback): the lane the drive departs on
+        first = graph.index(chain.lane_ids[0])
+        map_lonlat = np.column_stack((graph.lon[first], graph.lat[first]))
+    located = [make_localizer(n, map_lonlat[:, 1], map_lonlat[:, 0], profile.localizer, graph)
+               for n in names]
     driver = SumoDriver(net_file, edges, scenario.lane, scenario.depart_pos_m,
                         speed_profile.at(scenario.depart_pos_m), dt, vehicle.length_m,
                         vehicle.max_accel_mps2, vehicle.max_decel_mps2, traffic,
@@ -202,7 +226,8 @@ def build_run(scenario: Scenario, profile: SensorProfile, seed: int, cache_dir: 
                                     steers == "dr", delay, chain.proj_parameter,
                                     tuple(chain.xy[len(chain.xy) // 2]), budget + 1)
     return RunSetup(
-        scenario, profile, chain, speed_profile, located, names, LocalizerFeed(located), bus,
+        scenario, profile, chain, graph, speed_profile, located, names, LocalizerFeed(located),
+        bus,
         None if bus_code.tolist() == list(range(len(bus_code))) else bus_code,
         CanFaultInjector(profile.can_faults, rng_faults) if profile.can_faults.active else None,
         GpsReceiver(profile.gps, chain.proj_parameter, dt, rng_gps, scenario.outage_start_m),

@@ -1,0 +1,343 @@
+"""The multi-hypothesis arc-length matcher: the paper's arc-length matching when the route is
+unknown (a :class:`~localizer.estimator.BatchEstimator` on a :class:`LaneGraph`).
+
+At the outage start every lane near the last fix (heading within 45° of ψ0) starts a
+hypothesis. Each batch moves every hypothesis's matched point along its path by the batch's DR
+arc length (:class:`ArcLengthMatcher`, as on a known lane); a path about to end grows by its
+lane's successors, one hypothesis per successor at a fork; a hypothesis on a lane with
+neighbours whose DR has moved a quarter lane across it also spawns one continuing on each
+neighbour (a lane change, at a prior cost; at most every ``lane_change_spacing_m``). Each batch
+adds to a hypothesis's cost, per metre travelled:
+
+* ``(r_ψ / branch_heading_std_rad)²``, r_ψ = the DR heading change over the last
+  ``branch_window_m`` minus the path's map heading change over the same arc length;
+* ``(r_κ / branch_curvature_std)²``, r_κ = the same over the last
+  :data:`CURVATURE_WINDOW_M`, divided by it (the DR's against the path's curvature: quick to
+  tell a branch that starts bending gently, like a slip lane's clothoid);
+* ``(r_n / branch_lateral_std_m)²``, r_n = the DR's lateral move across the path over the
+  last :data:`LATERAL_WINDOW_M`: the lateral position integrates sin(ψ_DR − θ_map − δ) over
+  the arc length, δ the DR-minus-map heading tracked over :data:`HEADING_OFFSET_LENGTH_M`
+  (:func:`track_heading_offset`: the ψ0 error and the gyro drift, which would otherwise look
+  like a lane change); it restarts where the path leaves a junction. A lane-change
+  hypothesis starts with the lane offset subtracted, so the DR must make that move.
+
+Hypotheses more than ``branch_prune_cost`` above the best, beyond ``branch_max_hypotheses``, or
+duplicating a cheaper one (same lanes ahead, same place) are dropped. The estimate is the best
+hypothesis's point. The branch is *committed* once every hypothesis on another lane costs at
+least ``branch_commit_cost`` more; before that it is ambiguous (``committed_lane`` is "").
+Likewise the road (the branch, :attr:`LaneGraph.roads`): ``committed_road`` once every
+hypothesis on another road costs that much more (parallel lanes of one road may stay ambiguous
+while the branch is certain).
+"""
+
+from __future__ import annotations
+
+import bisect
+import math
+
+import numpy as np
+
+from localizer.branch_hypothesis import Hypothesis, changed_lane, extended, started, wrap_pi
+from localizer.config import LocalizerConfig
+from localizer.estimator import BatchEnds
+from localizer.lane_graph import LaneGraph, LocalLane, local_lanes, nearest_on_lanes
+from localizer.outage_start import OutageStart
+
+START_HEADING_TOLERANCE_RAD = math.radians(45.0)
+"""A lane starts a hypothesis only if its heading at the last fix is within this of ψ0."""
+LATERAL_WINDOW_M = 100.0
+"""The lateral residual is the DR's lateral move over this much travel (a lane change) [m]."""
+HEADING_OFFSET_LENGTH_M = 450.0
+"""Travel over which the DR-minus-path heading is averaged into its slow part, the DR's heading
+error (long beside a lane change, whose heading excursion it would otherwise absorb) [m]."""
+CURVATURE_WINDOW_M = 5.0
+"""The curvature residual compares the heading change over this much travel [m]."""
+LANE_CHANGE_GATE_M = 0.8
+"""A hypothesis spawns lane changes only once its lateral residual reaches this [m] (a quarter
+lane: a lane change shows long before it ends)."""
+GROW_AHEAD_M = 40.0
+"""A path is extended when less than this lies ahead of its matched point [m]."""
+
+BRANCH_LOG_FIELDS = ("t", "distance_m", "best_lane", "committed_lane", "committed_road",
+                     "hypotheses", "margin")
+"""Columns of :attr:`BranchEstimator.branch_log`, one row per batch end."""
+
+
+def track_heading_offset(h: Hypothesis, e: float, ds: float) -> None:
+    """Follow the slow part δ of the DR-minus-path heading ``e`` [rad] over ``ds`` [m] of
+    travel: a critically damped alpha-beta tracker of length :data:`HEADING_OFFSET_LENGTH_M`
+    (level and slope per metre: a gyro bias makes the DR's heading error grow linearly, which a
+    plain average would lag behind)."""
+    a = min(ds / HEADING_OFFSET_LENGTH_M, 0.5)
+    predicted = h.heading_offset + h.heading_offset_rate * ds
+    error = e - predicted
+    h.heading_offset = predicted + 2.0 * a * error
+    if ds > 0.0:
+        h.heading_offset_rate += a * a / ds * error
+
+
+class BranchEstimator:
+    """Multi-hypothesis arc-length matching on a lane graph (a batch estimator).
+
+    Attributes: ``hypotheses`` (the live ones, cheapest first), ``best`` (the estimate's),
+    ``committed_lane`` (lane id, "" while ambiguous), ``branch_log`` (per batch end: t [s],
+    DR distance [m], the best hypothesis's lane, the committed lane, the number of hypotheses,
+    the cost margin to the best rival on another lane), ``graph`` (:class:`LaneGraph`).
+    """
+
+    batched = True
+    uses_odometer = False
+    uses_graph = True
+
+    def __init__(self, config: LocalizerConfig, graph: LaneGraph) -> None:
+        self.config = config
+        self.graph = graph
+        self.lanes: list[LocalLane | None] = []
+        self.hypotheses: list[Hypothesis] = []
+        self.committed_lane = ""
+        self.committed_road = ""
+        self.branch_log: list[tuple[float, float, str, str, int, float]] = []
+        self._dr: list[tuple[float, float, float, float]] = []  # (distance, x, y, psi)
+        self._dr_distance: list[float] = []
+        self._psi0 = math.nan
+
+    # ------------------------------------------------------------------ state
+
+    @property
+    def best(self) -> Hypothesis:
+        return self.hypotheses[0]
+
+    @property
+    def matcher(self):
+        """The best hypothesis's :class:`ArcLengthMatcher` (None before the outage)."""
+        return self.hypotheses[0].matcher if self.hypotheses else None
+
+    @property
+    def end_of_map(self) -> bool:
+        """The best hypothesis's matched point reached the end of its path (a dead end)."""
+        return bool(self.hypotheses) and self.best.matcher.end_of_map
+
+    @property
+    def best_lane(self) -> str:
+        """Lane id of the best hypothesis's matched point ("" before the outage)."""
+        return self.graph.lane_ids[self.best.lane] if self.hypotheses else ""
+
+    # ------------------------------------------------------------------ estimator API
+
+    def start(self, outage: OutageStart) -> tuple[float, float]:
+        """Hypotheses on every lane near the last fix; the first matched point (x, y) [m]."""
+        self.lanes = local_lanes(self.graph, outage.tangent_plane)
+        self._psi0 = outage.heading_rad
+        self.hypotheses = self._starting_hypotheses(outage.heading_rad)
+        if not self.hypotheses:
+            raise ValueError("lane graph: no lane has a usable shape")
+        for h in self.hypotheses:  # unwrapped from ψ0, so that ψ_DR - θ stays near 0
+            th = h.heading_at(h.s, 0.5 * self.config.heading_smoothing_m)
+            h.theta = outage.heading_rad - wrap_pi(outage.heading_rad - th)
+        self._grow(0.0)
+        self._update_commitment()
+        best = self.best.matcher
+        return best.x, best.y
+
+    def place(
+        self, start_m: float, ends: BatchEnds
+    ) -> tuple[list[float | None], list[float | None], list[bool]]:
+        """The best hypothesis's matched point after each batch (None where it began past the
+        end of its path) and ``end_of_map`` after each."""
+        xs: list[float | None] = []
+        ys: list[float | None] = []
+        past: list[bool] = []
+        before = start_m
+        for k, d in enumerate(ends.distance_m):
+            was_past = self.end_of_map
+            self._step(d - before, d, ends.x[k], ends.y[k], ends.psi[k], ends.t[k])
+            before = d
+            best = self.best.matcher
+            xs.append(None if was_past else best.x)
+            ys.append(None if was_past else best.y)
+            past.append(best.end_of_map)
+        return xs, ys, past
+
+    def lookahead(self, s_m: float) -> tuple[float, float]:
+        """The best hypothesis's point advanced by ``s_m`` [m] along its path (not moving)."""
+        return self.best.matcher.lookahead(s_m)
+
+    # ------------------------------------------------------------------ one batch
+
+    def _step(self, length_m: float, d: float, x: float, y: float, psi: float, t: float) -> None:
+        if not length_m >= 0.0:
+            raise ValueError(f"batch arc length must be >= 0 and finite, got {length_m!r}")
+        self._grow(length_m)
+        for h in self.hypotheses:
+            h.matcher.advance(length_m)
+        self._dr.append((d, x, y, psi))
+        self._dr_distance.append(d)
+        if length_m > 0.0:
+            self._spawn_lane_changes(d)
+        half = 0.5 * self.config.heading_smoothing_m
+        for h in self.hypotheses:
+            h.theta += wrap_pi(h.heading_at(h.s, half) - h.theta)
+            # the DR's lateral position across the path: the heading difference less its slow
+            # part (the DR's heading error), integrated
+            e = psi - h.theta
+            self._reanchor(h, d, e)
+            track_heading_offset(h, e, length_m)
+            h.lateral_m += length_m * math.sin(e - h.heading_offset)
+            h.history.append((h.matcher.x, h.matcher.y, h.theta, h.lateral_m))
+            if length_m > 0.0:
+                h.cost += length_m * self._misfit(h, d, psi)
+        self._trim_history(d)
+        self._prune()
+        margin = self._update_commitment()
+        self.branch_log.append((t, d, self.best_lane, self.committed_lane, self.committed_road,
+                                len(self.hypotheses), margin))
+
+    def _misfit(self, h: Hypothesis, d: float, psi: float) -> float:
+        """The batch's squared, normalized residuals per metre [1/m] (see the module)."""
+        cfg = self.config
+        j = bisect.bisect_left(self._dr_distance, d - cfg.branch_window_m)
+        j = min(j, len(self._dr) - 1)
+        _dj, _xj, _yj, psi_j = self._dr[j]
+        theta_j = h.history[j][2]
+        r_psi = (psi - psi_j) - (h.theta - theta_j)
+        # curvature: the same over the last CURVATURE_WINDOW_M, per metre
+        i = bisect.bisect_left(self._dr_distance, d - CURVATURE_WINDOW_M)
+        i = min(i, len(self._dr) - 1)
+        span = d - self._dr_distance[i]
+        r_kappa = 0.0
+        if span > 0.5 * CURVATURE_WINDOW_M:
+            r_kappa = ((psi - self._dr[i][3]) - (h.theta - h.history[i][2])) / span
+        h.lateral_residual_m = r_n = self._lateral_residual(h, d)
+        return ((r_psi / cfg.branch_heading_std_rad) ** 2
+                + (r_n / cfg.branch_lateral_std_m) ** 2
+                + (r_kappa / cfg.branch_curvature_std) ** 2)
+
+    def _lateral_residual(self, h: Hypothesis, d: float) -> float:
+        """The DR's lateral move across the path over the last :data:`LATERAL_WINDOW_M` since
+        the path left its last junction [m]."""
+        since = max(d - LATERAL_WINDOW_M, h.anchor_m)
+        j = min(bisect.bisect_left(self._dr_distance, since), len(self._dr) - 1)
+        return h.lateral_m - h.history[j][3]
+
+    def _reanchor(self, h: Hypothesis, d: float, e: float) -> None:
+        """Out of a junction onto a normal lane: the turn changed the DR's heading error, so
+        the lateral comparison starts afresh there (δ = the heading difference now)."""
+        k = h.lane_position()
+        lane = h.lanes[k]
+        if (k and lane != h.anchor_lane and self.graph.is_junction(h.lanes[k - 1])
+                and not self.graph.is_junction(lane)):
+            h.anchor_m, h.anchor_lane, h.heading_offset = d, lane, e
+
+    def _trim_history(self, d: float) -> None:
+        """Forget DR states older than the window (keeping one before it)."""
+        keep = max(self.config.branch_window_m, LATERAL_WINDOW_M)
+        j = bisect.bisect_left(self._dr_distance, d - keep) - 1
+        if j > 64:  # trim in chunks: the lists are copied on forks
+            del self._dr[:j], self._dr_distance[:j]
+            for h in self.hypotheses:
+                del h.history[:j]
+
+    # ------------------------------------------------------------------ hypotheses
+
+    def _starting_hypotheses(self, psi0: float) -> list[Hypothesis]:
+        cfg = self.config
+        found = [(distance, abs(wrap_pi(heading - psi0)), i)
+                 for distance, heading, i in nearest_on_lanes(self.lanes, 0.0, 0.0)]
+        if not found:
+            return []
+        nearest = min(found)[2]
+        out = []
+        for distance, gap, i in found:
+            if i != nearest and (distance > cfg.branch_start_radius_m
+                                 or gap > START_HEADING_TOLERANCE_RAD):
+                continue
+            h = started(i, self.lanes[i], 0.0, 0.0, (distance / cfg.branch_start_std_m) ** 2)
+            th = h.heading_at(h.s, 0.5 * cfg.heading_smoothing_m)
+            # the fix (the origin) across the lane from its matched point, left positive
+            h.lateral_m = h.matcher.x * math.sin(th) - h.matcher.y * math.cos(th)
+            h.heading_offset = wrap_pi(psi0 - th)  # the initial misalignment
+            h.anchor_lane = i
+            out.append(h)
+        out.sort(key=lambda h: h.cost)
+        return out
+
+    def _grow(self, length_m: float) -> None:
+        """Extend every path with less than the batch plus :data:`GROW_AHEAD_M` ahead by its
+        last lane's successors (one hypothesis per successor)."""
+        grown: list[Hypothesis] = []
+        pending = list(self.hypotheses)
+        while pending:
+            h = pending.pop(0)
+            nxt = self.graph.successors[h.lanes[-1]]
+            if h.remaining_m >= length_m + GROW_AHEAD_M or not nxt or len(h.lanes) > 10_000:
+                grown.append(h)
+                continue
+            pending[:0] = [extended(h, j, self.lanes[j]) for j in nxt]
+        self.hypotheses = grown
+
+    def _spawn_lane_changes(self, d: float) -> None:
+        """Hypotheses whose DR has moved at least :data:`LANE_CHANGE_GATE_M` across their lane
+        spawn one on each neighbouring lane (at most every ``lane_change_spacing_m``): the
+        lateral position carries the shift, so the child needs no exact start."""
+        cfg = self.config
+        children = []
+        for h in self.hypotheses:
+            if (d - h.last_lane_change_m < cfg.lane_change_spacing_m
+                    or abs(h.lateral_residual_m) < LANE_CHANGE_GATE_M):
+                continue
+            neighbours = self.graph.neighbours_of(h.lane)
+            if not neighbours:
+                continue
+            h.last_lane_change_m = d
+            for j in neighbours:
+                if self.lanes[j] is not None:
+                    children.append(changed_lane(h, j, self.lanes[j], cfg.lane_change_cost, d))
+        if children:
+            self.hypotheses.extend(children)
+            self._grow(0.0)
+
+    def _prune(self) -> None:
+        cfg = self.config
+        hyps = sorted(self.hypotheses, key=lambda h: h.cost)
+        floor = hyps[0].cost
+        kept: list[Hypothesis] = []
+        seen: set = set()
+        for h in hyps:
+            if h.cost - floor > cfg.branch_prune_cost:
+                break
+            k = h.lane_position()
+            key = (tuple(h.lanes[k:]), round(h.s - (h.lane_end_m[k - 1] if k else 0.0)))
+            if key in seen:
+                continue
+            seen.add(key)
+            kept.append(h)
+            if len(kept) >= cfg.branch_max_hypotheses:
+                break
+        self.hypotheses = kept
+
+    def _update_commitment(self) -> float:
+        """Set ``committed_lane`` and ``committed_road``; the cost margin to the cheapest rival
+        on another lane (inf without one)."""
+        graph, best = self.graph, self.best
+        best_lane = best.lane
+        best_road = graph.road_of(best_lane)
+        rival_lane = rival_road = math.inf
+        for h in self.hypotheses[1:]:
+            lane = h.lane
+            if lane != best_lane:
+                rival_lane = min(rival_lane, h.cost)
+                if graph.road_of(lane) != best_road:
+                    rival_road = min(rival_road, h.cost)
+        threshold = self.config.branch_commit_cost
+        margin = rival_lane - best.cost
+        self.committed_lane = graph.lane_ids[best_lane] if margin >= threshold else ""
+        self.committed_road = best_road if rival_road - best.cost >= threshold else ""
+        return margin
+
+    def branch_columns(self) -> dict[str, np.ndarray]:
+        """:attr:`branch_log` as arrays, one per :data:`BRANCH_LOG_FIELDS`."""
+        n = len(BRANCH_LOG_FIELDS)
+        cols = list(zip(*self.branch_log, strict=True)) if self.branch_log else [()] * n
+        kinds = (float, float, object, object, object, int, float)
+        return {name: np.array(col, dtype=kind)
+                for name, col, kind in zip(BRANCH_LOG_FIELDS, cols, kinds, strict=True)}
