@@ -336,8 +336,13 @@ class BranchEstimator:
 
     def branch_columns(self) -> dict[str, np.ndarray]:
         """:attr:`branch_log` as arrays, one per :data:`BRANCH_LOG_FIELDS`."""
-        n = len(BRANCH_LOG_FIELDS)
-        cols = list(zip(*self.branch_log, strict=True)) if self.branch_log else [()] * n
-        kinds = (float, float, object, object, object, int, float)
-        return {name: np.array(col, dtype=kind)
-                for name, col, kind in zip(BRANCH_LOG_FIELDS, cols, kinds, strict=True)}
+        return branch_log_columns(self.branch_log)
+
+
+def branch_log_columns(log: list[tuple]) -> dict[str, np.ndarray]:
+    """A branch log (one tuple of :data:`BRANCH_LOG_FIELDS` per batch end) as arrays."""
+    n = len(BRANCH_LOG_FIELDS)
+    cols = list(zip(*log, strict=True)) if log else [()] * n
+    kinds = (float, float, object, object, object, int, float)
+    return {name: np.array(col, dtype=kind)
+            for name, col, kind in zip(BRANCH_LOG_FIELDS, cols, kinds, strict=True)}

@@ -199,13 +199,9 @@ class HmmEstimator:
         return self.graph.road_of(self.graph.index(self.best_lane))
 
     def branch_columns(self) -> dict[str, np.ndarray]:
-        from localizer.branch_estimator import BRANCH_LOG_FIELDS
+        from localizer.branch_estimator import branch_log_columns
 
-        n = len(BRANCH_LOG_FIELDS)
-        cols = list(zip(*self.branch_log, strict=True)) if self.branch_log else [()] * n
-        kinds = (float, float, object, object, object, int, float)
-        return {name: np.array(col, dtype=kind)
-                for name, col, kind in zip(BRANCH_LOG_FIELDS, cols, kinds, strict=True)}
+        return branch_log_columns(self.branch_log)
 
 
 class HmmLocalizer(OnlineLocalizer):

@@ -99,8 +99,9 @@ def lane_keeping(setup: RunSetup, trace: Trace) -> dict[str, float]:
     ``time_to_lane_departure_s`` (:mod:`sim.outputs.lane_departure`)."""
     sel = trace.outage
     chain = setup.lane_chain
+    center = chain.xy if setup.lane_center_xy is None else setup.lane_center_xy  # lane change
     return lane_keeping_metrics(
-        chain.xy, chain.lane_start_m, chain.lane_width_m, setup.profile.world.vehicle_width_m,
+        center, chain.lane_start_m, chain.lane_width_m, setup.profile.world.vehicle_width_m,
         trace.t[sel], trace.truth_net_x[sel], trace.truth_net_y[sel],
         float(trace.t[sel][0]) if sel.any() else 0.0)
 

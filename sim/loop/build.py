@@ -71,6 +71,7 @@ class RunSetup:
     plan_s: float                       # [s] wall time of setting up the truth (the driver's
     #                                     path, or the dynamic world's target and road)
     steering: EstimateSteering | None = None  # the driver steers on an estimate in the outage
+    lane_center_xy: np.ndarray | None = None  # [m] the lane centre meant (None: the chain's)
 
 
 def localizer_names(requested: tuple[str, ...]) -> tuple[str, ...]:
@@ -150,6 +151,16 @@ def sumo_stops(scenario: Scenario, chain: LaneChain, speed_profile: SpeedProfile
     return tuple(out)
 
 
+def driven_centerline(scenario: Scenario, net_file: Path, chain: LaneChain) -> np.ndarray:
+    """The lane centre the driver means to follow [m] (net frame): the route's lane chain, or,
+    with a ``lane_change``, the chain shifted onto the target lane from the change on."""
+    if scenario.lane_change is None:
+        return chain.xy
+    shift = lane_change_shift(net_file, chain, scenario.lane_change, scenario.run_end_m,
+                              scenario.path)
+    return lane_change_centerline(chain.xy, scenario.lane_change, shift)
+
+
 def build_world(scenario: Scenario, profile: SensorProfile, net_file: Path, chain: LaneChain,
                 speed_profile: SpeedProfile, rng_driver: np.random.Generator
                 ) -> KinematicWorld | DynamicWorld:
@@ -157,11 +168,7 @@ def build_world(scenario: Scenario, profile: SensorProfile, net_file: Path, chai
     the driver's lateral wander, drawn from ``rng_driver``), from the rear axle's start."""
     vehicle, dt = profile.vehicle, profile.step_s
     rear_axle = vehicle.front_bumper_to_rear_axle_m
-    centerline = chain.xy  # what the driver pursues: the chain, or a lane change off it
-    if scenario.lane_change is not None:
-        shift = lane_change_shift(net_file, chain, scenario.lane_change, scenario.run_end_m,
-                                  scenario.path)
-        centerline = lane_change_centerline(chain.xy, scenario.lane_change, shift)
+    centerline = driven_centerline(scenario, net_file, chain)
     start = scenario.depart_pos_m - rear_axle  # [m] route position of the rear axle
     if profile.world.dynamic:  # the driver steers the car in the time domain, in the loop
         world = DynamicWorld(pursued_path(centerline, profile.driver, rng_driver), EXTENSION_M,
@@ -232,4 +239,5 @@ def build_run(scenario: Scenario, profile: SensorProfile, seed: int, cache_dir: 
         CanFaultInjector(profile.can_faults, rng_faults) if profile.can_faults.active else None,
         GpsReceiver(profile.gps, chain.proj_parameter, dt, rng_gps, scenario.outage_start_m),
         world, sensors, driver, budget, max(1, round(SPEED_COMMAND_PERIOD_S / dt)), plan_s,
-        steering)
+        steering, None if scenario.lane_change is None else driven_centerline(
+            scenario, net_file, chain))

@@ -28,7 +28,7 @@ from sim.world.single_track import SingleTrackParams
 VEHICLE_MODELS = ("kinematic", "dynamic")
 # Whose estimate steers the car with ``driver_uses_estimate``: plain dead reckoning, or a
 # localizer of localizer.registry.LOCALIZERS (kept in step with it by a unit test)
-DRIVER_ESTIMATES = ("dr", "arc_length", "heading_profile", "projection")
+DRIVER_ESTIMATES = ("dr", "arc_length", "heading_profile", "projection", "branch", "hmm")
 CONTROL_DELAY_S = 0.2  # [s] assumed: localization output to steering command of an automated car
 VEHICLE_WIDTH_M = 1.8  # [m] mid-size sedan body without mirrors (assumed, ~1.80-1.85 m)
 MIN_SLIP_STIFFNESS = 5.0  # [-] below this a "stiffness" would slip tens of % under braking

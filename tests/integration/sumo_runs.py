@@ -43,3 +43,13 @@ def arcloc_in(root: Path, *args: str) -> subprocess.CompletedProcess:
                           capture_output=True, text=True, timeout=180,
                           env={"ARCLOC_CACHE": str(root.parent / "cache"), "PATH": "/usr/bin",
                                "MPLBACKEND": "Agg"})
+
+
+def one_line_exit_2(proc: subprocess.CompletedProcess, *words: str) -> None:
+    """The command failed as a bad input must: exit 2, one line on stderr (no traceback)
+    holding every one of ``words``."""
+    assert proc.returncode == 2, proc.stdout + proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in proc.stderr, proc.stderr
+    for word in words:
+        assert word in lines[0], lines[0]

@@ -9,32 +9,24 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
-from sumo_runs import ARCLOC, arcloc_in, copy_scenarios  # noqa: E402
-
-
-def _one_line_exit_2(proc: subprocess.CompletedProcess, *words: str) -> None:
-    assert proc.returncode == 2, proc.stdout + proc.stderr
-    lines = proc.stderr.strip().splitlines()
-    assert len(lines) == 1 and "Traceback" not in proc.stderr, proc.stderr
-    for word in words:
-        assert word in lines[0], lines[0]
+from sumo_runs import ARCLOC, arcloc_in, copy_scenarios, one_line_exit_2  # noqa: E402
 
 
 def test_non_utf8_special_and_huge_files_are_refused(tmp_path: Path) -> None:
     root = copy_scenarios(tmp_path, "y_junction")
     (root / "y_junction" / "bad.toml").write_bytes(b'description = "\xff\xfe"\n')
     results = tmp_path / "r"
-    _one_line_exit_2(arcloc_in(root, "run", "-s", "y_junction/bad", "--results-dir",
+    one_line_exit_2(arcloc_in(root, "run", "-s", "y_junction/bad", "--results-dir",
                                str(results)), "bad.toml", "not UTF-8")
     profile = tmp_path / "p.toml"
     profile.write_bytes(b'description = "x\xff"')
-    _one_line_exit_2(arcloc_in(root, "run", "-p", str(profile), "--results-dir", str(results)),
+    one_line_exit_2(arcloc_in(root, "run", "-p", str(profile), "--results-dir", str(results)),
                      "p.toml", "not UTF-8")
-    _one_line_exit_2(arcloc_in(root, "run", "-p", "/dev/zero", "--results-dir", str(results)),
+    one_line_exit_2(arcloc_in(root, "run", "-p", "/dev/zero", "--results-dir", str(results)),
                      "/dev/zero", "not a regular file")
     huge = tmp_path / "huge.toml"
     huge.write_text("# " + "x" * (2 << 20) + "\n")
-    _one_line_exit_2(arcloc_in(root, "run", "-p", str(huge), "--results-dir", str(results)),
+    one_line_exit_2(arcloc_in(root, "run", "-p", str(huge), "--results-dir", str(results)),
                      "huge.toml", "too large")
     assert not results.exists() or not list(results.rglob("*.csv"))
 
@@ -50,7 +42,7 @@ def test_a_broken_unrelated_maneuver_does_not_block_the_papers_six(tmp_path: Pat
     # a broken file that is one of the paper's scenarios is an error, not a skip
     maneuver = root / "four_way" / "straight.toml"
     maneuver.write_text(maneuver.read_text().replace("[run]", "[run]\nbogus = 1"))
-    _one_line_exit_2(arcloc_in(root, "run", "--no-plots", "--results-dir", str(tmp_path / "r")),
+    one_line_exit_2(arcloc_in(root, "run", "--no-plots", "--results-dir", str(tmp_path / "r")),
                      "straight.toml", "bogus")
 
 
@@ -67,12 +59,12 @@ def test_bad_or_unreachable_schedulers_leave_nothing_behind(tmp_path: Path) -> N
     results = tmp_path / "r"
     bogus = subprocess.run([str(ARCLOC), "sweep", "--scheduler", "bogus://x", "--results-dir",
                             str(results)], capture_output=True, text=True, timeout=60)
-    _one_line_exit_2(bogus, "--scheduler", "bogus://x")
+    one_line_exit_2(bogus, "--scheduler", "bogus://x")
     env = {**os.environ, "DASK_DISTRIBUTED__COMM__TIMEOUTS__CONNECT": "1s"}
     gone = subprocess.run([str(ARCLOC), "sweep", "-s", "four_way/straight", "--scheduler",
                            "tcp://127.0.0.1:1", "--results-dir", str(results), "--progress",
                            "none"], capture_output=True, text=True, timeout=120, env=env)
-    _one_line_exit_2(gone, "--scheduler", "tcp://127.0.0.1:1")
+    one_line_exit_2(gone, "--scheduler", "tcp://127.0.0.1:1")
     assert not list(results.rglob("sweep.json"))
 
 
@@ -85,7 +77,7 @@ def test_impossible_sensor_values_are_refused(tmp_path: Path) -> None:
                                "can.steering_wheel_angle.lsb_deg")):
         proc = arcloc_in(root, "run", "-s", "four_way/left_turn", "--no-plots", "--set",
                          assignment, "--results-dir", str(tmp_path / "r"))
-        _one_line_exit_2(proc, "paper.toml", field, "must be")
+        one_line_exit_2(proc, "paper.toml", field, "must be")
     assert not (tmp_path / "r").exists()
 
 
@@ -94,10 +86,10 @@ def test_unbounded_grids_are_counted_before_they_are_built(tmp_path: Path) -> No
     seeds = subprocess.run([str(ARCLOC), "sweep", "--seeds", "1000000000", "--dry-run",
                             "--results-dir", results], capture_output=True, text=True,
                            timeout=60)
-    _one_line_exit_2(seeds, "--max-runs", "1000000000 runs")
+    one_line_exit_2(seeds, "--max-runs", "1000000000 runs")
     big = ["sweep", "--vary", "batch_size=1:1000:1000", "--vary", "speed_scale=0.5:1.5:1000",
            "--dry-run", "--results-dir", results]
-    _one_line_exit_2(subprocess.run([str(ARCLOC), *big], capture_output=True, text=True,
+    one_line_exit_2(subprocess.run([str(ARCLOC), *big], capture_output=True, text=True,
                                     timeout=60), "1000 x 1000 x 1 = 1000000 runs")
     allowed = subprocess.run([str(ARCLOC), *big, "--max-runs", "1000000"], capture_output=True,
                              text=True, timeout=120)

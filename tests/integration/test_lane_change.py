@@ -35,6 +35,9 @@ def test_the_truth_changes_lane_and_the_matcher_follows_it() -> None:
 
     assert abs(across(change.at_m - 20.0)) < 0.8
     assert 3.0 < across(change.at_m + change.length_m + 40.0) < 4.2
+    # a lane change meant is not a lane departure: lane keeping is measured on the lane meant
+    assert result.lane_keeping["time_to_lane_departure_s"] == float("inf")
+    assert result.lane_keeping["max_lateral_offset_m"] < 1.0
     log = result_log(scenario, 0)
     start_m = scenario.outage_start_m
     before_change = log["distance_m"] < change.at_m - start_m - 10.0

@@ -4,7 +4,6 @@ traffic); scale 0 empties the net; bad [traffic] input is one line, exit 2."""
 
 from __future__ import annotations
 
-import subprocess
 import sys
 from pathlib import Path
 
@@ -12,7 +11,7 @@ import numpy as np
 import pytest
 
 sys.path.insert(0, str(Path(__file__).parent))
-from sumo_runs import arcloc_in, cached_run, copy_scenarios  # noqa: E402
+from sumo_runs import arcloc_in, cached_run, copy_scenarios, one_line_exit_2  # noqa: E402
 
 from sim.errors import ConfigError  # noqa: E402
 from sim.loop.closed_loop import RunResult, run_scenario  # noqa: E402
@@ -80,14 +79,6 @@ def test_traffic_scale_is_refused_where_there_is_no_traffic() -> None:
         load_scenario(sc.path, sc.geometry, {"traffic.scale": 0.5})
 
 
-def _one_line_exit_2(proc: subprocess.CompletedProcess, *words: str) -> None:
-    assert proc.returncode == 2, proc.stdout + proc.stderr
-    lines = proc.stderr.strip().splitlines()
-    assert len(lines) == 1 and "Traceback" not in proc.stderr, proc.stderr
-    for word in words:
-        assert word in lines[0], lines[0]
-
-
 @pytest.mark.parametrize("old, new, words", [
     ("sigma = 0.5", "sigma = 0.5\nsigmax = 1", ("yield.toml", "traffic.vtype[0].sigmax")),
     ("vehicles_per_hour = 700", "vehicles_per_hour = -700",
@@ -106,7 +97,7 @@ def test_bad_traffic_is_one_line_exit_2_and_writes_nothing(tmp_path: Path, old: 
     assert old in text
     path.write_text(text.replace(old, new, 1))
     results = tmp_path / "r"
-    _one_line_exit_2(arcloc_in(root, "run", "-s", "roundabout/yield", "--no-plots",
+    one_line_exit_2(arcloc_in(root, "run", "-s", "roundabout/yield", "--no-plots",
                                "--results-dir", str(results)), *words)
     assert not results.exists() or not list(results.rglob("*.csv"))
 
