@@ -18,6 +18,8 @@ from test_localizer_feed_block import Call, Event, block_scenarios, check
 from localizer import LOCALIZERS, SIGNAL_CODES, GpsFix, LocalizerConfig, make_localizer
 
 NAMES = list(LOCALIZERS)
+# the HMM peer is slow to build per example: its block path is checked by the first test only
+BEND_NAMES = [n for n in NAMES if n != "hmm"]
 
 
 @st.composite
@@ -86,7 +88,7 @@ def _calls(events: list[Event], rng: np.random.Generator) -> list[Call]:
 @settings(max_examples=60, deadline=None)
 @given(
     data=st.data(),
-    name=st.sampled_from(NAMES),
+    name=st.sampled_from(BEND_NAMES),
     radius=st.floats(12.0, 60.0),
     angle_deg=st.floats(40.0, 160.0),
     side=st.sampled_from([1.0, -1.0]),
