@@ -22,7 +22,8 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     run.add_argument("--seed", type=int, default=0,
                      help="run seed: the noise of every sensor and of the driver derives from it")
     run.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                     help="override a profile field, e.g. can.yaw_rate.bias_dps=0.2")
+                     help="override a profile field, e.g. can.yaw_rate.bias_dps=0.2, or a "
+                     "maneuver's: traffic.scale=0.5, scenario.outage.start_m=300")
     run.add_argument("--name", help="write results/runs/<name>/, replacing a previous run of "
                      "that name (default: a fresh <profile>-<UTC time>-<4 hex> per run)")
     run.add_argument("--results-dir", type=Path, default=None,
@@ -36,6 +37,10 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     run.set_defaults(handler=cmd_run)
 
 
+SCENARIO_FIELDS = ("traffic.", "scenario.")
+"""``--set`` keys that override the maneuver files' fields, not the profile's."""
+
+
 def cmd_run(args: argparse.Namespace) -> int:
     from sim.outputs.results import default_results_dir
     from sim.outputs.run_folder import RunFolder, check_run_name, fresh_run_folder
@@ -43,8 +48,20 @@ def cmd_run(args: argparse.Namespace) -> int:
     from sim.scenario.sensor_profile import load_profile
 
     overrides = dict(parse_assignment(a) for a in args.set)
-    profile = load_profile(args.profile, overrides, args.scenarios_dir)
+    # traffic.* and scenario.* fields are the maneuvers' (as in a sweep), the rest the profile's
+    on_scenario = {k: v for k, v in overrides.items() if k.startswith(SCENARIO_FIELDS)}
+    profile = load_profile(args.profile, {k: v for k, v in overrides.items()
+                                          if k not in on_scenario}, args.scenarios_dir)
     scenarios = scenario_mod.resolve(args.scenarios, args.scenarios_dir)
+    if on_scenario:
+        fields = {k.removeprefix("scenario."): v for k, v in on_scenario.items()}
+        for s in scenarios:
+            traffic_keys = [k for k in fields if k.startswith("traffic.")]
+            if traffic_keys and s.traffic is None:
+                raise ConfigError(s.path, traffic_keys[0], "this maneuver has no [traffic] (nor "
+                                  "its geometry.toml): there is no traffic to set")
+        scenarios = [scenario_mod.load_scenario(s.path, scenario_mod.load_geometry(s.path.parent),
+                                                fields) for s in scenarios]
     localizers = resolve_localizers(args.localizer)
     # written into a staging folder beside results/runs/<name>/, swapped in whole at the end
     parent = (args.results_dir or default_results_dir()) / "runs"

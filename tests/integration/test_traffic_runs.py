@@ -140,3 +140,21 @@ def test_the_wheel_speed_on_the_bus_is_zero_while_the_car_stands() -> None:
     assert standing.sum() > 100
     assert np.all(value[standing] == 0.0)
     assert np.all(value[~standing][:100] > 0.0)  # moving at the start: noise, not a zero
+
+
+def test_run_sets_a_maneuvers_traffic_from_the_command_line(tmp_path: Path) -> None:
+    """``run --set traffic.scale=0`` sets the maneuver's field (as ``sweep --vary`` does): the
+    ego drives alone; on a maneuver without traffic it is one line, exit 2, nothing written."""
+    import pandas as pd
+
+    root = copy_scenarios(tmp_path, "four_way")
+    results = tmp_path / "r"
+    proc = arcloc_in(root, "run", "-s", "four_way/signal_left", "--set", "traffic.scale=0",
+                     "--no-plots", "--no-traces", "--results-dir", str(results), "--name", "z")
+    assert proc.returncode == 0, proc.stderr
+    row = pd.read_csv(results / "runs" / "z" / "summary.csv").iloc[0]
+    assert row.traffic_vehicles_max == 1  # the ego alone
+    one_line_exit_2(arcloc_in(root, "run", "-s", "four_way/straight", "--set", "traffic.scale=2",
+                              "--results-dir", str(results), "--name", "y"),
+                    "straight.toml", "traffic.scale", "no [traffic]")
+    assert not (results / "runs" / "y").exists()
