@@ -1,6 +1,7 @@
 """``arcloc fields``: every field ``--vary`` can sweep (and ``--set`` can fix), with its unit
-and its default, from the sweep's own namespace (:func:`sim.sweep.grid.namespace`): the profile's
-fields (and the optional ones it leaves out), the chosen maneuver files' fields, the aliases."""
+and its default, from the sweep's own namespace (:func:`sim.sweep.field_namespace.namespace`):
+the profile's fields (and the optional ones it leaves out), the chosen maneuver files' fields,
+the aliases."""
 
 from __future__ import annotations
 
@@ -38,7 +39,13 @@ def field_rows(profile: str, scenarios: list[str] | None, scenarios_dir: Any,
     from sim.scenario.field_units import unit_of
     from sim.scenario.overrides import lookup
     from sim.scenario.sensor_profile import optional_defaults, profile_path
-    from sim.sweep.grid import ALIASES, SCENARIO_PREFIX, SweepInputs, namespace, scenario_defaults
+    from sim.sweep.field_namespace import (
+        ALIASES,
+        SCENARIO_PREFIX,
+        SweepInputs,
+        namespace,
+        scenario_defaults,
+    )
 
     inputs = SweepInputs.load(profile_path(profile, scenarios_dir),
                               scenario_mod.resolve(scenarios, scenarios_dir))

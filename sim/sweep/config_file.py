@@ -165,7 +165,7 @@ def relocated(exc: ConfigError, config: SweepConfig | None, origins: dict[str, s
     if prefix is not None and file_field is not None and file_field.startswith(prefix):
         return ConfigError(config.path, file_field, exc.message)
     # a value outside its domain, found by the profile's or a scenario's loader
-    from sim.sweep.grid import ALIASES, SCENARIO_PREFIX
+    from sim.sweep.field_namespace import ALIASES, SCENARIO_PREFIX
 
     for name, file_field in origins.items():
         target = ALIASES.get(name, name).removeprefix(SCENARIO_PREFIX)

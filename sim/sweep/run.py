@@ -21,7 +21,8 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, TextIO
 
 from sim.errors import ArclocError, ConfigError, display_path
-from sim.sweep.grid import Grid, SweepInputs, describe_axis, format_value
+from sim.sweep.field_namespace import SweepInputs
+from sim.sweep.grid import Grid, describe_axis, format_value
 
 if TYPE_CHECKING:  # the sweep's modules are imported when a sweep runs
     from sim.sweep.store import RunSpec, SweepFolder

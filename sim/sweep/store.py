@@ -38,7 +38,8 @@ from sim.atomic_files import write_atomic
 from sim.errors import display_path
 from sim.outputs.confidence import mean_interval
 from sim.outputs.long_form import COUNT_COLUMNS, metrics_long, tidy_dtypes
-from sim.sweep.grid import Grid, SweepInputs, Value
+from sim.sweep.field_namespace import SweepInputs
+from sim.sweep.grid import Grid, Value
 from sim.sweep.worker import InputBundle, RunTask, ScenarioRef
 
 PROFILE_DIR = "_profile"

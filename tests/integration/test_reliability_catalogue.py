@@ -133,7 +133,8 @@ def test_7_a_worker_with_other_code_refuses(world: World) -> None:
 
     from sim.scenario.loading import resolve
     from sim.scenario.sensor_profile import profile_path
-    from sim.sweep.grid import SweepInputs, build_grid
+    from sim.sweep.field_namespace import SweepInputs
+    from sim.sweep.grid import build_grid
     from sim.sweep.store import make_bundle, run_specs
     from sim.sweep.worker import execute_run
 

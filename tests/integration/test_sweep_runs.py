@@ -81,7 +81,8 @@ def test_runs_in_two_threads_of_one_process_take_turns(tmp_path):
     Dask worker with two threads) must not interleave two simulations."""
     import threading
 
-    from sim.sweep.grid import SweepInputs, build_grid
+    from sim.sweep.field_namespace import SweepInputs
+    from sim.sweep.grid import build_grid
     from sim.sweep.store import make_bundle, run_specs
     from sim.sweep.worker import execute_run
 

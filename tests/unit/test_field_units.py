@@ -11,7 +11,7 @@ from sim.cli.fields import field_rows
 from sim.scenario.field_units import axis_label, unit_of
 from sim.scenario.loading import resolve
 from sim.scenario.sensor_profile import profile_path
-from sim.sweep.grid import ALIASES, SweepInputs, namespace, resolve_field
+from sim.sweep.field_namespace import ALIASES, SweepInputs, namespace, resolve_field
 
 
 @pytest.mark.parametrize(("target", "unit"), [

@@ -19,7 +19,8 @@ from sim.cli.app import main
 from sim.errors import ConfigError
 from sim.scenario.loading import resolve
 from sim.scenario.sensor_profile import load_profile, profile_path
-from sim.sweep.grid import SweepInputs, build_grid, resolve_field, validate_grid
+from sim.sweep.field_namespace import SweepInputs, resolve_field
+from sim.sweep.grid import build_grid, validate_grid
 
 REPO = Path(__file__).resolve().parents[2]
 PAPER = REPO / "scenarios" / "sensors" / "paper.toml"

@@ -99,7 +99,8 @@ def test_errors_about_file_values_point_at_the_file(tmp_path):
 def test_localizers_enter_the_run_id_only_when_there_are_others():
     from sim.scenario.loading import resolve
     from sim.scenario.sensor_profile import profile_path
-    from sim.sweep.grid import SweepInputs, build_grid
+    from sim.sweep.field_namespace import SweepInputs
+    from sim.sweep.grid import build_grid
     from sim.sweep.store import make_bundle, run_specs
 
     inputs = SweepInputs.load(profile_path("paper"), resolve(["four_way/straight"]))

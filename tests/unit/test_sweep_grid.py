@@ -12,7 +12,8 @@ import pytest
 from sim.errors import ConfigError
 from sim.scenario.loading import resolve
 from sim.scenario.sensor_profile import load_profile, profile_path
-from sim.sweep.grid import SweepInputs, build_grid, resolve_field, validate_grid
+from sim.sweep.field_namespace import SweepInputs, resolve_field
+from sim.sweep.grid import build_grid, validate_grid
 from sim.sweep.progress import Progress
 from sim.sweep.run import SweepRequest, prepare, run_sweep
 from sim.sweep.store import make_bundle, run_specs

@@ -12,7 +12,8 @@ import pytest
 
 from sim.scenario.loading import resolve
 from sim.scenario.sensor_profile import profile_path
-from sim.sweep.grid import SweepInputs, build_grid
+from sim.sweep.field_namespace import SweepInputs
+from sim.sweep.grid import build_grid
 from sim.sweep.store import SweepFolder, make_bundle, run_specs, write_tables
 
 SCENARIOS = ["four_way/straight", "four_way/left_turn"]

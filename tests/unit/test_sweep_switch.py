@@ -7,7 +7,8 @@ import pytest
 from sim.errors import ConfigError
 from sim.scenario.loading import resolve
 from sim.scenario.sensor_profile import profile_path
-from sim.sweep.grid import SweepInputs, build_grid, format_value, validate_grid
+from sim.sweep.field_namespace import SweepInputs
+from sim.sweep.grid import build_grid, format_value, validate_grid
 
 
 def _grid(profile: str, *vary: str):
