@@ -30,11 +30,11 @@ from typing import ClassVar
 
 import numpy as np
 
-from localizer.branch_estimator import BranchEstimator
 from localizer.config import LocalizerConfig
 from localizer.dead_reckoning import DeadReckoner
 from localizer.estimate import Estimate, FrameEstimates
 from localizer.estimator import Estimator
+from localizer.estimator_choice import new_estimator
 from localizer.frame_arrays import (
     GpsOutputs,
     before_outage,
@@ -47,6 +47,7 @@ from localizer.frame_arrays import (
 )
 from localizer.frame_block import codes_are_valid
 from localizer.gnss_phase import GnssPhase
+from localizer.heading_output import HeadingOutput
 from localizer.kinematics import wrap_heading
 from localizer.lane_graph import LaneGraph
 from localizer.outage_phase import OutagePhase
@@ -67,7 +68,7 @@ def _active(name: str, doc: str) -> property:
     return property(attrgetter(f"_active.{name}"), doc=doc)
 
 
-class OnlineLocalizer:
+class OnlineLocalizer(HeadingOutput):
     """Online dead reckoning + map matching for one drive; a localizer names its estimator in
     ``estimator_class``.
 
@@ -120,7 +121,8 @@ class OnlineLocalizer:
         if not (np.all(np.isfinite(lat)) and np.all(np.isfinite(lon))):
             raise ValueError("lane map: coordinates must be finite")
         self.config = config if config is not None else LocalizerConfig()
-        self.estimator: Estimator = self._new_estimator(lat, lon, lane_graph)
+        self.estimator: Estimator = new_estimator(self.estimator_class, self.config, lat, lon,
+                                                  lane_graph)
         self.gnss = GnssPhase(lat, lon, self.config, self.estimator.uses_odometer)
         self.outage_phase: OutagePhase | None = None
         self._active: GnssPhase | OutagePhase = self.gnss
@@ -264,32 +266,6 @@ class OnlineLocalizer:
         """Valid fixes ignored before the outage: not finite, or not newer than the last."""
         return self.gnss.ignored_fix_count
 
-    def keep_headings(self) -> None:
-        """From the outage on, keep the heading estimate after every CAN frame fed (for
-        :meth:`take_headings`): the localizer's dead-reckoning heading ψ [rad] (unwrapped, CCW
-        from east; with the zero-velocity update where the estimator uses it)."""
-        self._keep_headings = True
-        if self.outage_phase is not None and self.outage_phase.heading_log is None:
-            self.outage_phase.heading_log = []
-
-    def heading_offset_at(self, t: np.ndarray) -> np.ndarray:
-        """The error of the dead-reckoning heading at times ``t`` [s] as the estimator found it
-        (e.g. the heading-profile matcher's turn fixes) [rad]; zeros for an estimator that
-        estimates none. The heading estimate is the DR heading minus this."""
-        of = getattr(self.estimator, "heading_offset_at", None)
-        return of(t) if of is not None else np.zeros(np.shape(t))
-
-    def take_headings(self) -> np.ndarray:
-        """The headings [rad] kept since the last call, one per CAN frame that reached the
-        outage phase, in arrival order (the last ones of the frames fed: those before the
-        outage have none); empty if none."""
-        log = self.outage_phase.heading_log if self.outage_phase is not None else None
-        if not log:
-            return np.empty(0)
-        out = np.concatenate([np.atleast_1d(np.asarray(h, float)) for h in log])
-        log.clear()
-        return out
-
     def estimate(self) -> Estimate:
         """Snapshot of the current state, with the matched estimate in lat/lon (a PROJ
         conversion: not meant for every frame)."""
@@ -310,21 +286,6 @@ class OnlineLocalizer:
         )
 
     # ------------------------------------------------------------------ internals
-
-    def _new_estimator(self, lat: np.ndarray, lon: np.ndarray, graph: LaneGraph | None
-                       ) -> Estimator:
-        """The localizer's estimator; with ``route = "unknown"`` the branch matcher on
-        ``graph`` whatever the localizer (a known-lane estimator cannot know the lane)."""
-        cls = self.estimator_class
-        if self.config.route == "unknown":
-            if graph is None:
-                raise ValueError('route = "unknown" needs a lane graph (lane_graph=...)')
-            cls = cls if getattr(cls, "uses_graph", False) else BranchEstimator
-        if getattr(cls, "uses_graph", False):
-            if graph is None or self.config.route == "known":
-                graph = LaneGraph.single_lane(lat, lon)  # the known route: one lane
-            return cls(self.config, graph)
-        return cls(self.config)
 
     def _row(self) -> tuple:
         return self._active.row()
