@@ -44,25 +44,27 @@ def local_to_lonlat(result: RunResult, x: np.ndarray, y: np.ndarray
     """Local-frame positions [m] of ``result`` -> (lon, lat) [deg]; NaN stays NaN."""
     from localizer.tangent_plane import TangentPlane
 
-    lon = np.full(x.shape, np.nan)
-    lat = np.full(x.shape, np.nan)
-    ok = np.isfinite(x) & np.isfinite(y)
-    if ok.any():
-        plane = TangentPlane(result.reference_lat, result.reference_lon)
-        lon[ok], lat[ok] = plane.to_geodetic(x[ok], y[ok])
-    return lon, lat
+    return _finite_only(lambda a, b: TangentPlane(result.reference_lat, result.reference_lon
+                                                  ).to_geodetic(a, b), x, y)
 
 
 def lonlat_to_net_xy(proj_parameter: str, lon: np.ndarray, lat: np.ndarray
                      ) -> tuple[np.ndarray, np.ndarray]:
     """(lon, lat) [deg] -> net (x, y) [m]; NaN stays NaN."""
-    net_x = np.full(lon.shape, np.nan)
-    net_y = np.full(lon.shape, np.nan)
-    ok = np.isfinite(lon) & np.isfinite(lat)
+    return _finite_only(lambda a, b: lonlat_to_net(proj_parameter)(a, b), lon, lat)
+
+
+def _finite_only(convert: Callable[[np.ndarray, np.ndarray], tuple], a: np.ndarray,
+                 b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``convert`` applied to the pairs of ``a``, ``b`` that are both finite; NaN elsewhere
+    (and no conversion at all when none is)."""
+    out_a = np.full(a.shape, np.nan)
+    out_b = np.full(a.shape, np.nan)
+    ok = np.isfinite(a) & np.isfinite(b)
     if ok.any():
-        gx, gy = lonlat_to_net(proj_parameter)(lon[ok], lat[ok])
-        net_x[ok], net_y[ok] = np.asarray(gx, float), np.asarray(gy, float)
-    return net_x, net_y
+        ca, cb = convert(a[ok], b[ok])
+        out_a[ok], out_b[ok] = np.asarray(ca, float), np.asarray(cb, float)
+    return out_a, out_b
 
 
 def georeferenced_columns(result: RunResult, fix_steps: np.ndarray) -> dict[str, np.ndarray]:
