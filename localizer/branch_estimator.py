@@ -5,21 +5,21 @@ At the outage start every lane near the last fix (heading within 45° of ψ0) st
 hypothesis. Each batch moves every hypothesis's matched point along its path by the batch's DR
 arc length (:class:`ArcLengthMatcher`, as on a known lane); a path about to end grows by its
 lane's successors, one hypothesis per successor at a fork; a hypothesis on a lane with
-neighbours whose DR has moved a quarter lane across it also spawns one continuing on each
-neighbour (a lane change, at a prior cost; at most every ``lane_change_spacing_m``). Each batch
-adds to a hypothesis's cost, per metre travelled:
+neighbours may also spawn a lane change (below). Each batch adds to a hypothesis's cost, per
+metre travelled:
 
 * ``(r_ψ / branch_heading_std_rad)²``, r_ψ = the DR heading change over the last
   ``branch_window_m`` minus the path's map heading change over the same arc length;
-* ``(r_κ / branch_curvature_std)²``, r_κ = the same over the last
+* ``min((r_κ / branch_curvature_std)², branch_curvature_cap)``, r_κ = the same over the last
   :data:`CURVATURE_WINDOW_M`, divided by it (the DR's against the path's curvature: quick to
-  tell a branch that starts bending gently, like a slip lane's clothoid);
-* ``(r_n / branch_lateral_std_m)²``, r_n = the DR's lateral move across the path over the
-  last :data:`LATERAL_WINDOW_M`: the lateral position integrates sin(ψ_DR − θ_map − δ) over
-  the arc length, δ the DR-minus-map heading tracked over :data:`HEADING_OFFSET_LENGTH_M`
-  (:func:`track_heading_offset`: the ψ0 error and the gyro drift, which would otherwise look
-  like a lane change); it restarts where the path leaves a junction. A lane-change
-  hypothesis starts with the lane offset subtracted, so the DR must make that move.
+  tell a branch that starts bending gently, like a slip lane's clothoid; capped, so that a few
+  metres where the driven line leaves the map's cannot prune the true branch);
+
+and per batch the lateral filter's normalized innovation (:mod:`localizer.lane_keeping_filter`:
+the car's offset across the path, the DR heading's error and the gyro's bias, held by the
+driver's lane keeping). A hypothesis on a lane with neighbours whose car has moved
+:data:`LANE_CHANGE_GATE_M` across it spawns one continuing on the neighbour on that side (a
+lane change, at a prior cost), whose filter starts beside the new lane, in transition.
 
 Hypotheses more than ``branch_prune_cost`` above the best, beyond ``branch_max_hypotheses``, or
 duplicating a cheaper one (same lanes ahead, same place) are dropped. The estimate is the best
@@ -41,39 +41,23 @@ from localizer.branch_hypothesis import Hypothesis, changed_lane, extended, star
 from localizer.config import LocalizerConfig
 from localizer.estimator import BatchEnds
 from localizer.lane_graph import LaneGraph, LocalLane, local_lanes, nearest_on_lanes
+from localizer.lane_keeping_filter import LaneKeepingFilter, LaneKeepingNoise
 from localizer.outage_start import OutageStart
 
 START_HEADING_TOLERANCE_RAD = math.radians(45.0)
 """A lane starts a hypothesis only if its heading at the last fix is within this of ψ0."""
-LATERAL_WINDOW_M = 100.0
-"""The lateral residual is the DR's lateral move over this much travel (a lane change) [m]."""
-HEADING_OFFSET_LENGTH_M = 450.0
-"""Travel over which the DR-minus-path heading is averaged into its slow part, the DR's heading
-error (long beside a lane change, whose heading excursion it would otherwise absorb) [m]."""
 CURVATURE_WINDOW_M = 5.0
 """The curvature residual compares the heading change over this much travel [m]."""
-LANE_CHANGE_GATE_M = 0.8
-"""A hypothesis spawns lane changes only once its lateral residual reaches this [m] (a quarter
-lane: a lane change shows long before it ends)."""
+SETTLED_VAR_M2 = 0.5 ** 2
+"""A hypothesis spawns lane changes only while its car's offset is known this well [m²] (not
+from the fix's error at the outage start, nor just out of a turn: a child would inherit the
+doubt and could wait out its transition in it)."""
 GROW_AHEAD_M = 40.0
 """A path is extended when less than this lies ahead of its matched point [m]."""
 
 BRANCH_LOG_FIELDS = ("t", "distance_m", "best_lane", "committed_lane", "committed_road",
                      "hypotheses", "margin")
 """Columns of :attr:`BranchEstimator.branch_log`, one row per batch end."""
-
-
-def track_heading_offset(h: Hypothesis, e: float, ds: float) -> None:
-    """Follow the slow part δ of the DR-minus-path heading ``e`` [rad] over ``ds`` [m] of
-    travel: a critically damped alpha-beta tracker of length :data:`HEADING_OFFSET_LENGTH_M`
-    (level and slope per metre: a gyro bias makes the DR's heading error grow linearly, which a
-    plain average would lag behind)."""
-    a = min(ds / HEADING_OFFSET_LENGTH_M, 0.5)
-    predicted = h.heading_offset + h.heading_offset_rate * ds
-    error = e - predicted
-    h.heading_offset = predicted + 2.0 * a * error
-    if ds > 0.0:
-        h.heading_offset_rate += a * a / ds * error
 
 
 class BranchEstimator:
@@ -100,6 +84,12 @@ class BranchEstimator:
         self._dr: list[tuple[float, float, float, float]] = []  # (distance, x, y, psi)
         self._dr_distance: list[float] = []
         self._psi0 = math.nan
+        self._last_t = math.nan
+        self._noise = LaneKeepingNoise(config.branch_lane_keeping_std_m ** 2,
+                                       config.branch_lane_keeping_length_m,
+                                       math.radians(config.branch_lane_heading_std_deg) ** 2,
+                                       config.branch_turn_scale_std ** 2,
+                                       config.branch_turn_lateral_std_m ** 2)
 
     # ------------------------------------------------------------------ state
 
@@ -128,6 +118,7 @@ class BranchEstimator:
         """Hypotheses on every lane near the last fix; the first matched point (x, y) [m]."""
         self.lanes = local_lanes(self.graph, outage.tangent_plane)
         self._psi0 = outage.heading_rad
+        self._last_t = outage.t
         self.hypotheses = self._starting_hypotheses(outage.heading_rad)
         if not self.hypotheses:
             raise ValueError("lane graph: no lane has a usable shape")
@@ -173,19 +164,20 @@ class BranchEstimator:
         self._dr.append((d, x, y, psi))
         self._dr_distance.append(d)
         if length_m > 0.0:
-            self._spawn_lane_changes(d)
+            self._spawn_lane_changes(d, t)
         half = 0.5 * self.config.heading_smoothing_m
+        dt = max(t - self._last_t, 0.0)
+        self._last_t = t
         for h in self.hypotheses:
-            h.theta += wrap_pi(h.heading_at(h.s, half) - h.theta)
-            # the DR's lateral position across the path: the heading difference less its slow
-            # part (the DR's heading error), integrated
-            e = psi - h.theta
-            self._reanchor(h, d, e)
-            track_heading_offset(h, e, length_m)
-            h.lateral_m += length_m * math.sin(e - h.heading_offset)
-            h.history.append((h.matcher.x, h.matcher.y, h.theta, h.lateral_m))
+            turn = wrap_pi(h.heading_at(h.s, half) - h.theta)
+            h.theta += turn
+            lateral = h.lateral
+            lateral.predict(length_m, dt, psi - h.theta, turn, self._noise)
+            nis = lateral.update(length_m, t, psi - h.theta, turn,
+                                 self.graph.is_junction(h.lane), self._noise)
+            h.history.append((h.matcher.x, h.matcher.y, h.theta))
             if length_m > 0.0:
-                h.cost += length_m * self._misfit(h, d, psi)
+                h.cost += length_m * self._misfit(h, d, psi) + nis
         self._trim_history(d)
         self._prune()
         margin = self._update_commitment()
@@ -207,30 +199,12 @@ class BranchEstimator:
         r_kappa = 0.0
         if span > 0.5 * CURVATURE_WINDOW_M:
             r_kappa = ((psi - self._dr[i][3]) - (h.theta - h.history[i][2])) / span
-        h.lateral_residual_m = r_n = self._lateral_residual(h, d)
         return ((r_psi / cfg.branch_heading_std_rad) ** 2
-                + (r_n / cfg.branch_lateral_std_m) ** 2
-                + (r_kappa / cfg.branch_curvature_std) ** 2)
-
-    def _lateral_residual(self, h: Hypothesis, d: float) -> float:
-        """The DR's lateral move across the path over the last :data:`LATERAL_WINDOW_M` since
-        the path left its last junction [m]."""
-        since = max(d - LATERAL_WINDOW_M, h.anchor_m)
-        j = min(bisect.bisect_left(self._dr_distance, since), len(self._dr) - 1)
-        return h.lateral_m - h.history[j][3]
-
-    def _reanchor(self, h: Hypothesis, d: float, e: float) -> None:
-        """Out of a junction onto a normal lane: the turn changed the DR's heading error, so
-        the lateral comparison starts afresh there (δ = the heading difference now)."""
-        k = h.lane_position()
-        lane = h.lanes[k]
-        if (k and lane != h.anchor_lane and self.graph.is_junction(h.lanes[k - 1])
-                and not self.graph.is_junction(lane)):
-            h.anchor_m, h.anchor_lane, h.heading_offset = d, lane, e
+                + min((r_kappa / cfg.branch_curvature_std) ** 2, cfg.branch_curvature_cap))
 
     def _trim_history(self, d: float) -> None:
         """Forget DR states older than the window (keeping one before it)."""
-        keep = max(self.config.branch_window_m, LATERAL_WINDOW_M)
+        keep = max(self.config.branch_window_m, CURVATURE_WINDOW_M)
         j = bisect.bisect_left(self._dr_distance, d - keep) - 1
         if j > 64:  # trim in chunks: the lists are copied on forks
             del self._dr[:j], self._dr_distance[:j]
@@ -253,10 +227,13 @@ class BranchEstimator:
                 continue
             h = started(i, self.lanes[i], 0.0, 0.0, (distance / cfg.branch_start_std_m) ** 2)
             th = h.heading_at(h.s, 0.5 * cfg.heading_smoothing_m)
-            # the fix (the origin) across the lane from its matched point, left positive
-            h.lateral_m = h.matcher.x * math.sin(th) - h.matcher.y * math.cos(th)
-            h.heading_offset = wrap_pi(psi0 - th)  # the initial misalignment
-            h.anchor_lane = i
+            # the fix (the origin) across the lane from its matched point, left positive; the
+            # DR heading's error: its misalignment with the lane
+            n0 = h.matcher.x * math.sin(th) - h.matcher.y * math.cos(th)
+            h.lateral = LaneKeepingFilter.started(
+                n0, wrap_pi(psi0 - th), cfg.branch_start_std_m ** 2,
+                cfg.branch_heading_error_std_rad ** 2,
+                math.radians(cfg.branch_gyro_bias_std_dps) ** 2)
             out.append(h)
         out.sort(key=lambda h: h.cost)
         return out
@@ -275,23 +252,24 @@ class BranchEstimator:
             pending[:0] = [extended(h, j, self.lanes[j]) for j in nxt]
         self.hypotheses = grown
 
-    def _spawn_lane_changes(self, d: float) -> None:
-        """Hypotheses whose DR has moved at least :data:`LANE_CHANGE_GATE_M` across their lane
-        spawn one on each neighbouring lane (at most every ``lane_change_spacing_m``): the
-        lateral position carries the shift, so the child needs no exact start."""
+    def _spawn_lane_changes(self, d: float, t: float) -> None:
+        """Every ``lane_change_spacing_m``, each hypothesis on a lane with neighbours (not
+        itself changing lane, its offset settled) spawns one on each neighbour, its filter
+        starting beside the new lane, in transition (a lane change may start anywhere: a wrong
+        one is pruned once the car fails to make the move, a duplicate of an earlier one at
+        once)."""
         cfg = self.config
         children = []
         for h in self.hypotheses:
             if (d - h.last_lane_change_m < cfg.lane_change_spacing_m
-                    or abs(h.lateral_residual_m) < LANE_CHANGE_GATE_M):
+                    or h.lateral.in_transition or h.lateral.p[0] > SETTLED_VAR_M2):
                 continue
             neighbours = self.graph.neighbours_of(h.lane)
             if not neighbours:
                 continue
             h.last_lane_change_m = d
-            for j in neighbours:
-                if self.lanes[j] is not None:
-                    children.append(changed_lane(h, j, self.lanes[j], cfg.lane_change_cost, d))
+            children += [changed_lane(h, j, self.lanes[j], cfg.lane_change_cost, d, t)
+                         for j in neighbours if self.lanes[j] is not None]
         if children:
             self.hypotheses.extend(children)
             self._grow(0.0)
@@ -306,7 +284,10 @@ class BranchEstimator:
             if h.cost - floor > cfg.branch_prune_cost:
                 break
             k = h.lane_position()
-            key = (tuple(h.lanes[k:]), round(h.s - (h.lane_end_m[k - 1] if k else 0.0)))
+            # the same lanes ahead, at the same place, with the car at the same offset and
+            # (not) changing lane: the same hypothesis
+            key = (tuple(h.lanes[k:]), round(h.s - (h.lane_end_m[k - 1] if k else 0.0)),
+                   h.lateral.in_transition, round(h.lateral.n))
             if key in seen:
                 continue
             seen.add(key)

@@ -18,6 +18,7 @@ import numpy as np
 
 from localizer.arc_length_matcher import ArcLengthMatcher
 from localizer.lane_graph import LocalLane
+from localizer.lane_keeping_filter import LaneKeepingFilter
 from localizer.polyline import DUPLICATE_POINT_TOLERANCE_M
 
 _TWO_PI = 2.0 * math.pi
@@ -34,7 +35,7 @@ class Hypothesis:
 
     ``lanes``: lane indices of the path; ``lane_end_m``: arc length along the path's polyline
     where each ends [m]; ``matcher`` walks the path's polyline; ``history``: per batch end
-    (DR distance [m], matched x, y [m], map heading [rad], unwrapped) for the window.
+    (matched x, y [m], map heading [rad], unwrapped) for the window.
     """
 
     lanes: list[int]
@@ -43,24 +44,13 @@ class Hypothesis:
     cost: float = 0.0
     theta: float = math.nan
     """Map heading at the matched point [rad], unwrapped along the path."""
-    history: list[tuple[float, float, float, float]] = field(default_factory=list)
+    history: list[tuple[float, float, float]] = field(default_factory=list)
     last_lane_change_m: float = -math.inf
     """DR distance of the last lane-change spawn from this path [m]."""
     lane_changes: int = 0
-    lateral_m: float = 0.0
-    """The DR's lateral position across the path (left positive) [m], integrated from the
-    heading difference to the path less its slow part."""
-    heading_offset: float = 0.0
-    """The slow part δ of DR heading minus path heading (ψ0 error, gyro drift) [rad]."""
-    heading_offset_rate: float = 0.0
-    """Its slope [rad/m] (a gyro bias)."""
-    lateral_residual_m: float = 0.0
-    """The last batch's lateral residual r_n [m] (the lane-change spawn gate)."""
-    anchor_m: float = 0.0
-    """DR distance where the lateral comparison (re)started [m]: the outage start, or where the
-    path left a junction (a turn changes the DR's heading error)."""
-    anchor_lane: int = -1
-    """The lane where it (re)started."""
+    lateral: LaneKeepingFilter | None = None
+    """Where the car is across the path, the DR heading's error and the gyro bias
+    (:class:`LaneKeepingFilter`); set at the outage start."""
 
     @property
     def s(self) -> float:
@@ -99,7 +89,10 @@ class Hypothesis:
         return math.atan2(yb - ya, xb - xa)
 
     def copy(self, **changes: object) -> Hypothesis:
-        """A copy with its own lists (the window history) and ``changes``."""
+        """A copy with its own lists (the window history), its own lateral filter and
+        ``changes``."""
+        if "lateral" not in changes and self.lateral is not None:
+            changes["lateral"] = self.lateral.copy()
         return replace(self, history=list(self.history), **changes)
 
 
@@ -157,14 +150,20 @@ def started(lane_index: int, lane: LocalLane, x0: float, y0: float, cost: float)
 
 
 def changed_lane(h: Hypothesis, lane_index: int, lane: LocalLane, cost: float,
-                 distance_m: float) -> Hypothesis:
+                 distance_m: float, t: float) -> Hypothesis:
     """``h`` continued on the neighbouring ``lane`` from the point beside its matched point
-    (the projection), keeping ``h``'s history and start offset (so the jump shows as a lateral
-    displacement the DR must make) and adding ``cost``."""
+    (the projection), keeping ``h``'s history and lateral filter with the car's offset now
+    measured from the new lane (so the rest of the move is one the DR must make) and adding
+    ``cost``; the change starts at DR distance ``distance_m`` [m], time ``t`` [s]."""
     matcher = ArcLengthMatcher(lane.xy)
     matcher.start(h.matcher.x, h.matcher.y)
-    c, s = math.cos(h.theta), math.sin(h.theta)
-    shift = -(matcher.x - h.matcher.x) * s + (matcher.y - h.matcher.y) * c  # new lane's, left +
     return h.copy(lanes=[lane_index], lane_end_m=[matcher.total_length_m], matcher=matcher,
                   cost=h.cost + cost, last_lane_change_m=distance_m,
-                  lane_changes=h.lane_changes + 1, lateral_m=h.lateral_m - shift)
+                  lane_changes=h.lane_changes + 1,
+                  lateral=h.lateral.shifted(lane_shift_m(h, matcher), t))
+
+
+def lane_shift_m(h: Hypothesis, matcher: ArcLengthMatcher) -> float:
+    """How far ``matcher``'s point lies left of ``h``'s matched point, across ``h``'s path [m]."""
+    c, s = math.cos(h.theta), math.sin(h.theta)
+    return -(matcher.x - h.matcher.x) * s + (matcher.y - h.matcher.y) * c

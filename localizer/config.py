@@ -152,14 +152,12 @@ class LocalizerConfig:
     branch_heading_std_rad: float = _field(0.06, "rad", above=0.0, maximum=3.0)
     """Standard deviation of the DR heading change over ``branch_window_m`` against a branch's
     map heading change (driver, gyro noise and bias over the window) [rad]."""
-    branch_curvature_std: float = _field(0.004, "1/m", above=0.0, maximum=10.0)
+    branch_curvature_std: float = _field(0.001, "1/m", above=0.0, maximum=10.0)
     """Standard deviation of the DR's curvature (its heading change over 5 m, per metre)
-    against a branch's [1/m]."""
-    branch_lateral_std_m: float = _field(0.8, "m", above=0.0, maximum=100.0)
-    """Standard deviation of the DR displacement across a branch over ``branch_window_m``
-    (driver wander, DR drift) [m]."""
+    against a branch's, where they agree (driver wander, gyro noise) [1/m]; the term is capped
+    at ``branch_curvature_cap``."""
     branch_window_m: float = _field(20.0, "m", above=0.0, maximum=1000.0)
-    """Travel over which the heading change and the lateral displacement are compared [m]."""
+    """Travel over which the heading change is compared [m]."""
     branch_commit_cost: float = _field(9.0, "-", above=0.0, maximum=1e6)
     """A branch is committed once every hypothesis on another lane costs this much more than
     the best (a log-likelihood ratio ×2: 9 ≈ 3σ); until then the branch is ambiguous [-]."""
@@ -175,9 +173,32 @@ class LocalizerConfig:
     lane_change_cost: float = _field(12.0, "-", minimum=0.0, maximum=1e6)
     """Prior cost of one lane change [-]; above ``branch_commit_cost``, so that the lane-change
     hypotheses tried along the road do not make the lane ambiguous without evidence."""
-    lane_change_spacing_m: float = _field(4.0, "m", above=0.0, maximum=1e6)
+    lane_change_spacing_m: float = _field(10.0, "m", above=0.0, maximum=1e6)
     """A hypothesis on a lane with neighbours spawns a lane-change hypothesis every this many
     metres of travel [m]."""
+    branch_curvature_cap: float = _field(9.0, "-", above=0.0, maximum=1e6)
+    """Ceiling of the curvature term per metre [-]: a driven path that departs from the map's
+    for a few metres (a kinked polyline, a corner cut) costs the true branch at most this, so it
+    is not pruned, while a branch bending the other way keeps paying it."""
+    branch_lane_keeping_std_m: float = _field(0.3, "m", above=0.0, maximum=100.0)
+    """The driver's lateral spread about the lane centre (SDLP 0.18-0.25 m, corner cutting): the
+    lane keeping observed by each hypothesis's lateral filter [m]."""
+    branch_lane_keeping_length_m: float = _field(100.0, "m", above=0.0, maximum=1e6)
+    """Correlation length of that spread (the driver's slow wander) [m]."""
+    branch_lane_heading_std_deg: float = _field(0.5, "deg", above=0.0, maximum=90.0)
+    """The car's heading spread about its lane's (a driver steering along the lane) [deg]."""
+    branch_heading_error_std_rad: float = _field(0.02, "rad", above=0.0, maximum=3.0)
+    """Prior of the DR heading's error at the outage start about ψ0 minus the lane's heading
+    (ψ0's error and the car's angle to its lane) [rad]."""
+    branch_gyro_bias_std_dps: float = _field(0.2, "deg/s", above=0.0, maximum=100.0)
+    """Prior of the gyro's bias (the residual after the standstill calibration, 0.05-0.3
+    deg/s) [deg/s]."""
+    branch_turn_scale_std: float = _field(0.01, "-", minimum=0.0, maximum=1.0)
+    """Heading error gained per radian the path turns (the gyro's scale error, the driver's
+    line through a junction against the map's) [-]."""
+    branch_turn_lateral_std_m: float = _field(1.0, "m", minimum=0.0, maximum=100.0)
+    """Offset across the lane gained per radian the path turns (the along-track error, the
+    driver's line through a bend against the map's) [m]."""
 
     def __post_init__(self) -> None:
         validate_config(self)
