@@ -260,8 +260,10 @@ class BranchEstimator:
         once)."""
         cfg = self.config
         children = []
+        # a child costing more than the prune margin above the best would go at once
+        worst = min(h.cost for h in self.hypotheses) + cfg.branch_prune_cost - cfg.lane_change_cost
         for h in self.hypotheses:
-            if (d - h.last_lane_change_m < cfg.lane_change_spacing_m
+            if (h.cost > worst or d - h.last_lane_change_m < cfg.lane_change_spacing_m
                     or h.lateral.in_transition or h.lateral.p[0] > SETTLED_VAR_M2):
                 continue
             neighbours = self.graph.neighbours_of(h.lane)

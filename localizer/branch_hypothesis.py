@@ -51,6 +51,8 @@ class Hypothesis:
     lateral: LaneKeepingFilter | None = None
     """Where the car is across the path, the DR heading's error and the gyro bias
     (:class:`LaneKeepingFilter`); set at the outage start."""
+    _position_key: tuple[float, int] = (math.nan, 0)
+    _position: int = 0
 
     @property
     def s(self) -> float:
@@ -64,11 +66,12 @@ class Hypothesis:
 
     def lane_position(self) -> int:
         """Position in ``lanes`` of the lane holding the matched point."""
-        s = self.s
-        for k, end in enumerate(self.lane_end_m):
-            if s < end:
-                return k
-        return len(self.lanes) - 1
+        key = (self.matcher.arc_length_m, len(self.lane_end_m))
+        if self._position_key != key:  # asked several times per batch
+            self._position_key = key
+            self._position = min(bisect.bisect_right(self.lane_end_m, key[0]),
+                                 len(self.lanes) - 1)
+        return self._position
 
     @property
     def lane(self) -> int:

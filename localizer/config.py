@@ -173,7 +173,7 @@ class LocalizerConfig:
     lane_change_cost: float = _field(12.0, "-", minimum=0.0, maximum=1e6)
     """Prior cost of one lane change [-]; above ``branch_commit_cost``, so that the lane-change
     hypotheses tried along the road do not make the lane ambiguous without evidence."""
-    lane_change_spacing_m: float = _field(10.0, "m", above=0.0, maximum=1e6)
+    lane_change_spacing_m: float = _field(20.0, "m", above=0.0, maximum=1e6)
     """A hypothesis on a lane with neighbours spawns a lane-change hypothesis every this many
     metres of travel [m]."""
     branch_curvature_cap: float = _field(9.0, "-", above=0.0, maximum=1e6)
