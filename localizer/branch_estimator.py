@@ -17,12 +17,13 @@ metre travelled:
 
 and per batch the lateral filter's normalized innovation (:mod:`localizer.lane_keeping_filter`:
 the car's offset across the path, the DR heading's error and the gyro's bias, held by the
-driver's lane keeping). A hypothesis on a lane with neighbours whose car has moved
-:data:`LANE_CHANGE_GATE_M` across it spawns one continuing on the neighbour on that side (a
-lane change, at a prior cost), whose filter starts beside the new lane, in transition.
+driver's lane keeping). Every ``lane_change_spacing_m`` a hypothesis on a lane with
+neighbours (its car's offset settled) spawns one continuing on each neighbour (a lane change, at
+the prior ``lane_change_cost``), whose filter starts beside the new lane, in transition.
 
 Hypotheses more than ``branch_prune_cost`` above the best, beyond ``branch_max_hypotheses``, or
-duplicating a cheaper one (same lanes ahead, same place) are dropped. The estimate is the best
+duplicating a cheaper one (same lanes ahead, same place, same offset, both changing lane or
+not) are dropped. The estimate is the best
 hypothesis's point. The branch is *committed* once every hypothesis on another lane costs at
 least ``branch_commit_cost`` more; before that it is ambiguous (``committed_lane`` is "").
 Likewise the road (the branch, :attr:`LaneGraph.roads`): ``committed_road`` once every

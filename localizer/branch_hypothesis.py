@@ -3,9 +3,9 @@ concatenated) with an arc-length matched point on it, and its cost so far.
 
 The matched point moves by the DR arc length exactly as the paper's does on a known lane
 (:class:`ArcLengthMatcher`); when it nears the end of its path the path grows by the lane's
-successors (one hypothesis per successor at a fork). The cost adds, at each batch end, the
-misfit over the last ``window`` metres between the dead reckoning and the path: its heading
-change against the map's, and its displacement across the map's direction.
+successors (one hypothesis per successor at a fork). Its lateral filter
+(:class:`LaneKeepingFilter`) follows the car across the path; the cost is added by
+:class:`~localizer.branch_estimator.BranchEstimator`.
 """
 
 from __future__ import annotations

@@ -9,6 +9,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 sys.path.insert(0, str(Path(__file__).parent))
 from sumo_runs import arcloc_in, copy_scenarios  # noqa: E402
@@ -42,12 +43,23 @@ def test_the_truth_changes_lane_and_the_matcher_follows_it() -> None:
     start_m = scenario.outage_start_m
     before_change = log["distance_m"] < change.at_m - start_m - 10.0
     assert set(log["best_lane"][before_change]) == {"M_in_1"}
-    # detected within the outage: committed to the new lane by the end of the change, and on
-    # it when the outage ends (a flip back in between is possible: see README, known limits)
+    # detected within the outage: committed to the new lane by the end of the change
     done = log["distance_m"] < change.at_m + change.length_m - start_m
     assert "M_in_2" in set(log["committed_lane"][done])
-    assert log["committed_lane"][-1] == "M_in_2"
     assert result.metrics["mm_exit_correct"] == 1.0
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_the_new_lane_is_kept_to_the_end_of_the_outage(seed: int) -> None:
+    """No flip back: from 40 m after the change to the outage's end the best hypothesis stays
+    on the new lane, and the lane is committed at the end."""
+    (scenario,) = resolve([NAME])
+    change = scenario.lane_change
+    log = result_log(scenario, seed)
+    after = log["distance_m"] > change.at_m + change.length_m + 40.0 - scenario.outage_start_m
+    assert after.sum() > 50
+    assert set(log["best_lane"][after]) == {"M_in_2"}
+    assert log["committed_lane"][-1] == "M_in_2"
 
 
 def result_log(scenario, seed: int) -> dict:

@@ -142,6 +142,34 @@ def test_a_lane_change_on_a_two_lane_road_is_followed() -> None:
     assert set(cols["committed_lane"][after]) == {"l"}
 
 
+@pytest.mark.parametrize("bias_dps", [0.3, -0.3])
+def test_a_gyro_drift_through_a_turn_is_not_taken_for_a_lane_change(bias_dps: float) -> None:
+    """Two lanes turning left together (90°, R 30 m / 33.5 m), the car on the right one with a
+    gyro bias of three times the calibration residual's spread: the DR's heading error grows
+    all the outage long, which the lateral filter learns as a bias, not as a lane change."""
+    width, radius = 3.5, 30.0
+    pieces = [(60.0, 0.0), (math.pi / 2 * radius, 1 / radius), (200.0, 0.0)]
+    errors = SensorErrors(speed_scale=0.005, yaw_bias_dps=bias_dps, yaw_noise_dps=0.05,
+                          gps_noise_m=0.02)
+    drive = make_drive(pieces, speed_mps=12.0, outage_at_m=40.0, errors=errors,
+                       end_m=sum(p[0] for p in pieces) - 5.0)
+    right = track_xy(pieces)
+    left = track_xy([(60.0, 0.0), (math.pi / 2 * (radius + width), 1 / (radius + width)),
+                     (200.0, 0.0)], 0.0, width, 0.0)
+    lanes = []
+    for xy in (right, left):
+        lon, lat = drive.world.to_geodetic(xy[:, 0], xy[:, 1])
+        lanes.append((np.asarray(lon), np.asarray(lat)))
+    graph = LaneGraph(("r", "l"), tuple(lo for lo, _ in lanes), tuple(la for _, la in lanes),
+                      ((), ()), ((1,), (0,)))
+    loc = make_localizer("branch", drive.lane_lat, drive.lane_lon,
+                         LocalizerConfig(route="unknown"), graph)
+    run_drive(loc, drive)
+    cols = loc.branch_columns()
+    assert set(cols["best_lane"]) == {"r"}
+    assert cols["committed_lane"][-1] == "r"
+
+
 def lane_change_pieces(width: float, at_m: float, over_m: float, total_m: float
                        ) -> list[tuple[float, float]]:
     """Pieces of a smooth lane change to the left by ``width`` [m]: two opposite arcs of equal
