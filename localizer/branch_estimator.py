@@ -14,6 +14,10 @@ metre travelled:
   :data:`CURVATURE_WINDOW_M`, divided by it (the DR's against the path's curvature: quick to
   tell a branch that starts bending gently, like a slip lane's clothoid; capped, so that a few
   metres where the driven line leaves the map's cannot prune the true branch);
+* the same for the steering's curvature, tan(δ)/l (δ the road-wheel angle held at each batch
+  end, integrated over the arc length), with ``branch_steering_curvature_std``: the driver
+  steers into a branch before the yaw builds up (not with ``heading_source = "steering"``,
+  whose DR heading is already the steering's);
 
 and per batch the lateral filter's normalized innovation (:mod:`localizer.lane_keeping_filter`:
 the car's offset across the path, the DR heading's error and the gyro's bias, held by the
@@ -82,7 +86,11 @@ class BranchEstimator:
         self.committed_lane = ""
         self.committed_road = ""
         self.branch_log: list[tuple[float, float, str, str, int, float]] = []
-        self._dr: list[tuple[float, float, float, float]] = []  # (distance, x, y, psi)
+        # (distance, x, y, psi, the steering's heading: ∫ tan(δ)/l ds)
+        self._dr: list[tuple[float, float, float, float, float]] = []
+        self._steer_psi = 0.0
+        self._steer_curvature = 0.0
+        self._use_steering = config.heading_source != "steering"  # else psi is the steering's
         self._dr_distance: list[float] = []
         self._psi0 = math.nan
         self._last_t = math.nan
@@ -142,7 +150,8 @@ class BranchEstimator:
         before = start_m
         for k, d in enumerate(ends.distance_m):
             was_past = self.end_of_map
-            self._step(d - before, d, ends.x[k], ends.y[k], ends.psi[k], ends.t[k])
+            self._step(d - before, d, ends.x[k], ends.y[k], ends.psi[k], ends.t[k],
+                       ends.road_wheel_angle_rad[k])
             before = d
             best = self.best.matcher
             xs.append(None if was_past else best.x)
@@ -156,13 +165,18 @@ class BranchEstimator:
 
     # ------------------------------------------------------------------ one batch
 
-    def _step(self, length_m: float, d: float, x: float, y: float, psi: float, t: float) -> None:
+    def _step(self, length_m: float, d: float, x: float, y: float, psi: float, t: float,
+              road_wheel_rad: float) -> None:
         if not length_m >= 0.0:
             raise ValueError(f"batch arc length must be >= 0 and finite, got {length_m!r}")
         self._grow(length_m)
         for h in self.hypotheses:
             h.matcher.advance(length_m)
-        self._dr.append((d, x, y, psi))
+        curvature = math.tan(road_wheel_rad) / self.config.wheelbase_m  # the kinematic path's
+        if math.isfinite(curvature):  # the trapezoid rule over the batch
+            self._steer_psi += 0.5 * (self._steer_curvature + curvature) * length_m
+            self._steer_curvature = curvature
+        self._dr.append((d, x, y, psi, self._steer_psi))
         self._dr_distance.append(d)
         if length_m > 0.0:
             self._spawn_lane_changes(d, t)
@@ -190,18 +204,24 @@ class BranchEstimator:
         cfg = self.config
         j = bisect.bisect_left(self._dr_distance, d - cfg.branch_window_m)
         j = min(j, len(self._dr) - 1)
-        _dj, _xj, _yj, psi_j = self._dr[j]
+        psi_j = self._dr[j][3]
         theta_j = h.history[j][2]
         r_psi = (psi - psi_j) - (h.theta - theta_j)
         # curvature: the same over the last CURVATURE_WINDOW_M, per metre
         i = bisect.bisect_left(self._dr_distance, d - CURVATURE_WINDOW_M)
         i = min(i, len(self._dr) - 1)
         span = d - self._dr_distance[i]
-        r_kappa = 0.0
+        misfit = (r_psi / cfg.branch_heading_std_rad) ** 2
         if span > 0.5 * CURVATURE_WINDOW_M:
-            r_kappa = ((psi - self._dr[i][3]) - (h.theta - h.history[i][2])) / span
-        return ((r_psi / cfg.branch_heading_std_rad) ** 2
-                + min((r_kappa / cfg.branch_curvature_std) ** 2, cfg.branch_curvature_cap))
+            old = self._dr[i]
+            turn = h.theta - h.history[i][2]
+            r_kappa = ((psi - old[3]) - turn) / span
+            misfit += min((r_kappa / cfg.branch_curvature_std) ** 2, cfg.branch_curvature_cap)
+            if self._use_steering:  # the steering's curvature against the path's, likewise
+                r_steer = ((self._steer_psi - old[4]) - turn) / span
+                misfit += min((r_steer / cfg.branch_steering_curvature_std) ** 2,
+                              cfg.branch_curvature_cap)
+        return misfit
 
     def _trim_history(self, d: float) -> None:
         """Forget DR states older than the window (keeping one before it)."""

@@ -180,6 +180,11 @@ class LocalizerConfig:
     """Ceiling of the curvature term per metre [-]: a driven path that departs from the map's
     for a few metres (a kinked polyline, a corner cut) costs the true branch at most this, so it
     is not pruned, while a branch bending the other way keeps paying it."""
+    branch_steering_curvature_std: float = _field(0.003, "1/m", above=0.0, maximum=10.0)
+    """Standard deviation of the steering's curvature (tan(δ)/l over 5 m, δ = hand-wheel angle
+    over the steering ratio) against a branch's, where they agree (the angle's offset and scale,
+    tyre slip in bends) [1/m]; capped at ``branch_curvature_cap`` per metre. Not used with
+    ``heading_source = "steering"``, whose DR heading already is the steering's."""
     branch_lane_keeping_std_m: float = _field(0.3, "m", above=0.0, maximum=100.0)
     """The driver's lateral spread about the lane centre (SDLP 0.18-0.25 m, corner cutting): the
     lane keeping observed by each hypothesis's lateral filter [m]."""

@@ -41,6 +41,8 @@ class BatchEnds(NamedTuple):
     """Time [s]."""
     speed_mps: list[float]
     """Speed held [m/s]."""
+    road_wheel_angle_rad: list[float]
+    """Road-wheel angle held [rad] (the hand-wheel angle over the steering ratio)."""
 
 
 class _Estimator(Protocol):

@@ -60,6 +60,8 @@ class DrBlock(NamedTuple):
     """Σ|v|·dt [m]."""
     speeds_mps: np.ndarray
     """Speed held [m/s]."""
+    road_wheel_angles_rad: np.ndarray
+    """Road-wheel angle held [rad]."""
     t: float
     """Time of the state after the block [s]."""
     speed_mps: float
@@ -138,10 +140,10 @@ def _last(code: np.ndarray, value: np.ndarray, signal: int) -> float | None:
 
 def _held_inputs(
     dr: DeadReckoner, code: np.ndarray, value: np.ndarray
-) -> tuple[np.ndarray, np.ndarray, float, float, float]:
-    """The inputs of :func:`dead_reckon_block` in SI: the speed [m/s] and the heading rate
-    [rad/s] held before and after each frame (n + 1 each), and the yaw rate [rad/s], road-wheel
-    angle [rad] and road-wheel rate [rad/s] held after the block."""
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, float, float]:
+    """The inputs of :func:`dead_reckon_block` in SI: the speed [m/s], the heading rate
+    [rad/s] and the road-wheel angle [rad] held before and after each frame (n + 1 each), and
+    the yaw rate [rad/s] and road-wheel rate [rad/s] held after the block."""
     n = len(code)
     ratio = dr.steering_ratio
     # Conversions to SI as in DeadReckoner.feed, operation for operation.
@@ -157,22 +159,23 @@ def _held_inputs(
         angles = np.empty(int(np.count_nonzero(is_angle)) + 1)
         angles[0] = dr.road_wheel_angle_rad
         angles[1:] = value[is_angle] * RAD_PER_DEG / ratio
-        angle_rad = float(angles[-1])
         tangents = np.array(list(map(math.tan, angles.tolist())))
         angle_index = np.empty(n + 1, dtype=np.intp)
         angle_index[0] = 0
         _accumulate(is_angle, out=angle_index[1:])
+        held_angles = angles[angle_index]
         updates = is_speed | is_angle
         at = updates.nonzero()[0] + 1
         rates = speed[at] * tangents[angle_index[at]] / dr.wheelbase_m
         heading_rate = held_values(updates, rates, dr.heading_rate_rps)
     else:
-        angle = _last(code, value, CODE_ANGLE)
-        angle_rad = dr.road_wheel_angle_rad if angle is None else angle * RAD_PER_DEG / ratio
+        is_angle = code == CODE_ANGLE
+        held_angles = held_values(is_angle, value[is_angle] * RAD_PER_DEG / ratio,
+                                  dr.road_wheel_angle_rad)
         is_yaw = code == CODE_YAW
         heading_rate = held_values(is_yaw, value[is_yaw] * RAD_PER_DEG, dr.heading_rate_rps)
         yaw_rate = float(heading_rate[-1]) if np.count_nonzero(is_yaw) else dr.yaw_rate_rps
-    return speed, heading_rate, yaw_rate, angle_rad, rate_rad
+    return speed, heading_rate, held_angles, yaw_rate, rate_rad
 
 
 def dead_reckon_block(
@@ -191,7 +194,7 @@ def dead_reckon_block(
     :return: the states after each frame and the values held at the end.
     """
     n = len(t)
-    speed, heading_rate, yaw_rate, angle_rad, rate_rad = _held_inputs(dr, code, value)
+    speed, heading_rate, angles, yaw_rate, rate_rad = _held_inputs(dr, code, value)
     if dt is None:
         dt = np.empty(n)
         dt[0] = t[0] - dr.t
@@ -226,10 +229,11 @@ def dead_reckon_block(
         psi,
         distance,
         speed,
+        angles,
         t_last if t_last > dr.t else dr.t,
         float(speed[-1]),
         yaw_rate,
-        angle_rad,
+        float(angles[-1]),
         rate_rad,
         float(heading_rate[-1]),
     )

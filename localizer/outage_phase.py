@@ -163,7 +163,8 @@ class OutagePhase:
         dr = self.dead_reckoner
         x = dr.x
         y = dr.y
-        ends = BatchEnds([dr.distance_m], [x], [y], [dr.psi], [dr.t], [dr.speed_mps])
+        ends = BatchEnds([dr.distance_m], [x], [y], [dr.psi], [dr.t], [dr.speed_mps],
+                         [dr.road_wheel_angle_rad])
         (px,), (py,), _past = self.estimator.place(self.batch_d0, ends)
         if px is not None:  # re-initialize the DR at p_{i+1}
             self.offset_x = px - x
@@ -281,7 +282,8 @@ class OutagePhase:
             ys = block.y[after].tolist()
             distances = block.distance_m[after].tolist()
             batch_ends = BatchEnds(distances, xs, ys, block.psi[after].tolist(),
-                                   accepted.t[ends].tolist(), block.speeds_mps[after].tolist())
+                                   accepted.t[ends].tolist(), block.speeds_mps[after].tolist(),
+                                   block.road_wheel_angles_rad[after].tolist())
             pxs, pys, past = self.estimator.place(self.batch_d0, batch_ends)
             offsets_x = [offset_x]
             offsets_y = [offset_y]

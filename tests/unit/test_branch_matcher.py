@@ -77,6 +77,23 @@ def test_branches_that_differ_only_after_20_m_are_told_apart(taken: str) -> None
     assert err.max() < 1.0
 
 
+GYRO_OFF = {"branch_heading_std_rad": 3.0, "branch_curvature_std": 10.0,
+            "branch_lane_heading_std_deg": 90.0, "branch_lane_keeping_std_m": 100.0}
+"""Settings under which the gyro's heading, curvature and the lane keeping tell nothing."""
+
+
+@pytest.mark.parametrize("taken", ["left", "straight"])
+def test_the_steering_alone_tells_the_branches_apart(taken: str) -> None:
+    branches = {"straight": [(120.0, 0.0)], "left": [(20.0, 0.0), (40.0, 1 / 25.0),
+                                                     (60.0, 0.0)]}
+    loc, _record, _drive = branch_run(branches, taken,
+                                      LocalizerConfig(route="unknown", **GYRO_OFF))
+    assert loc.committed_lane == taken
+    blind = LocalizerConfig(route="unknown", **GYRO_OFF, branch_steering_curvature_std=10.0)
+    loc, _record, _drive = branch_run(branches, taken, blind)
+    assert loc.committed_lane == ""  # without the steering: nothing to tell them by
+
+
 def test_branches_alike_for_30_m_stay_ambiguous_and_the_best_is_still_on_the_road() -> None:
     branches = {"a": [(30.0, 0.0), (40.0, 1 / 30.0), (40.0, 0.0)],
                 "b": [(30.0, 0.0), (40.0, -1 / 30.0), (40.0, 0.0)]}

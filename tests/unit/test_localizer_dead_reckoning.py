@@ -2,6 +2,7 @@
 
 import math
 
+import numpy as np
 import pytest
 
 from localizer import (
@@ -131,3 +132,28 @@ def test_units_converted_at_the_edge() -> None:
 def test_unknown_signal_raises() -> None:
     with pytest.raises(ValueError, match="unknown CAN signal"):
         DeadReckoner().feed(0.0, "wiper_speed", 1.0)
+
+
+@pytest.mark.parametrize("heading_source", ["yaw_rate", "steering"])
+def test_a_block_holds_the_road_wheel_angle_frame_by_frame(heading_source: str) -> None:
+    """The block's held road-wheel angle after each frame is the per-frame dead reckoner's, to
+    the bit (the branch matcher's steering residual reads it at the batch ends)."""
+    from localizer.frame_block import dead_reckon_block
+    from localizer.signals import SIGNAL_CODES
+
+    rng = np.random.default_rng(3)
+    names = ["vehicle_speed_kph", "yaw_rate_dps", "steering_wheel_angle_deg"]
+    picks = rng.integers(0, 3, 200)
+    values = np.where(picks == 0, rng.uniform(0, 60, 200), rng.uniform(-90, 90, 200))
+    times = 0.01 * np.arange(1, 201)
+    frame_by_frame = DeadReckoner(heading_source=heading_source)
+    held = []
+    for t, k, v in zip(times, picks, values, strict=True):
+        frame_by_frame.feed(float(t), names[k], float(v))
+        held.append(frame_by_frame.road_wheel_angle_rad)
+    start = DeadReckoner(heading_source=heading_source)
+    codes = np.array([SIGNAL_CODES[names[k]] for k in picks])
+    block = dead_reckon_block(start, times, codes, values)
+    assert block.road_wheel_angles_rad[0] == start.road_wheel_angle_rad
+    np.testing.assert_array_equal(block.road_wheel_angles_rad[1:], np.array(held))
+    assert block.road_wheel_angle_rad == held[-1]
