@@ -150,7 +150,7 @@ class HeadingProfileEstimator:
         xs: list[float | None] = []
         ys: list[float | None] = []
         past: list[bool] = []
-        for d, _x, _y, psi, t, v in zip(*ends, strict=True):
+        for d, _x, _y, psi, t, v, _angle in zip(*ends, strict=True):
             x, y = self._close_batch(start_m, d, psi, t, v)
             start_m = d
             xs.append(x)
