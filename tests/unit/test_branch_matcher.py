@@ -143,12 +143,7 @@ def test_a_lane_change_on_a_two_lane_road_is_followed() -> None:
                                                        total_m=length))
     right = track_xy([(length, 0.0)])
     left = right + [0.0, width]
-    lanes = []
-    for xy in (right, left):
-        lon, lat = drive.world.to_geodetic(xy[:, 0], xy[:, 1])
-        lanes.append((np.asarray(lon), np.asarray(lat)))
-    graph = LaneGraph(("r", "l"), tuple(lo for lo, _ in lanes), tuple(la for _, la in lanes),
-                      ((), ()), ((1,), (0,)))
+    graph = two_lane_graph(drive, right, left)
     cfg = LocalizerConfig(route="unknown")
     loc = make_localizer("branch", drive.lane_lat, drive.lane_lon, cfg, graph)
     run_drive(loc, drive)
@@ -173,18 +168,23 @@ def test_a_gyro_drift_through_a_turn_is_not_taken_for_a_lane_change(bias_dps: fl
     right = track_xy(pieces)
     left = track_xy([(60.0, 0.0), (math.pi / 2 * (radius + width), 1 / (radius + width)),
                      (200.0, 0.0)], 0.0, width, 0.0)
-    lanes = []
-    for xy in (right, left):
-        lon, lat = drive.world.to_geodetic(xy[:, 0], xy[:, 1])
-        lanes.append((np.asarray(lon), np.asarray(lat)))
-    graph = LaneGraph(("r", "l"), tuple(lo for lo, _ in lanes), tuple(la for _, la in lanes),
-                      ((), ()), ((1,), (0,)))
+    graph = two_lane_graph(drive, right, left)
     loc = make_localizer("branch", drive.lane_lat, drive.lane_lon,
                          LocalizerConfig(route="unknown"), graph)
     run_drive(loc, drive)
     cols = loc.branch_columns()
     assert set(cols["best_lane"]) == {"r"}
     assert cols["committed_lane"][-1] == "r"
+
+
+def two_lane_graph(drive, right: np.ndarray, left: np.ndarray) -> LaneGraph:
+    """Lanes "r" and "l" (the drive's world plane [m]), each the other's neighbour."""
+    lanes = []
+    for xy in (right, left):
+        lon, lat = drive.world.to_geodetic(xy[:, 0], xy[:, 1])
+        lanes.append((np.asarray(lon), np.asarray(lat)))
+    return LaneGraph(("r", "l"), tuple(lo for lo, _ in lanes), tuple(la for _, la in lanes),
+                     ((), ()), ((1,), (0,)))
 
 
 def lane_change_pieces(width: float, at_m: float, over_m: float, total_m: float
