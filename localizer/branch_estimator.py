@@ -91,6 +91,7 @@ class BranchEstimator:
         self._steer_psi = 0.0
         self._steer_curvature = 0.0
         self._use_steering = config.heading_source != "steering"  # else psi is the steering's
+        self._lane_roughness: dict[int, tuple[float, float]] = {}
         self._dr_distance: list[float] = []
         self._psi0 = math.nan
         self._last_t = math.nan
@@ -188,19 +189,33 @@ class BranchEstimator:
             h.theta += turn
             lateral = h.lateral
             lateral.predict(length_m, dt, psi - h.theta, turn, self._noise)
-            nis = lateral.update(length_m, t, psi - h.theta, turn,
-                                 self.graph.is_junction(h.lane), self._noise)
+            lane = h.lane
+            heading_var, curvature_var = self._roughness(lane)
+            nis = lateral.update(length_m, t, psi - h.theta, turn, self.graph.is_junction(lane),
+                                 self._noise, heading_var)
             h.history.append((h.matcher.x, h.matcher.y, h.theta))
             if length_m > 0.0:
-                h.cost += length_m * self._misfit(h, d, psi) + nis
+                h.cost += length_m * self._misfit(h, d, psi, heading_var, curvature_var) + nis
         self._trim_history(d)
         self._prune()
         margin = self._update_commitment()
         self.branch_log.append((t, d, self.best_lane, self.committed_lane, self.committed_road,
                                 len(self.hypotheses), margin))
 
-    def _misfit(self, h: Hypothesis, d: float, psi: float) -> float:
-        """The batch's squared, normalized residuals per metre [1/m] (see the module)."""
+    def _roughness(self, lane: int) -> tuple[float, float]:
+        """The map's own heading [rad²] and curvature [1/m²] noise variances on ``lane``
+        (:meth:`LaneGraph.roughness`)."""
+        found = self._lane_roughness.get(lane)
+        if found is None:
+            heading, curvature = self.graph.roughness(lane, 0.5 * self.config.heading_smoothing_m)
+            found = self._lane_roughness[lane] = (heading * heading, curvature * curvature)
+        return found
+
+    def _misfit(self, h: Hypothesis, d: float, psi: float, heading_var: float,
+                curvature_var: float) -> float:
+        """The batch's squared, normalized residuals per metre [1/m] (see the module), each
+        standard deviation widened by the map's own noise on the lane (``heading_var`` [rad²],
+        ``curvature_var`` [1/m²])."""
         cfg = self.config
         j = bisect.bisect_left(self._dr_distance, d - cfg.branch_window_m)
         j = min(j, len(self._dr) - 1)
@@ -211,15 +226,17 @@ class BranchEstimator:
         i = bisect.bisect_left(self._dr_distance, d - CURVATURE_WINDOW_M)
         i = min(i, len(self._dr) - 1)
         span = d - self._dr_distance[i]
-        misfit = (r_psi / cfg.branch_heading_std_rad) ** 2
+        misfit = r_psi * r_psi / (cfg.branch_heading_std_rad ** 2 + 2.0 * heading_var)
         if span > 0.5 * CURVATURE_WINDOW_M:
             old = self._dr[i]
             turn = h.theta - h.history[i][2]
             r_kappa = ((psi - old[3]) - turn) / span
-            misfit += min((r_kappa / cfg.branch_curvature_std) ** 2, cfg.branch_curvature_cap)
+            misfit += min(r_kappa * r_kappa / (cfg.branch_curvature_std ** 2 + curvature_var),
+                          cfg.branch_curvature_cap)
             if self._use_steering:  # the steering's curvature against the path's, likewise
                 r_steer = ((self._steer_psi - old[4]) - turn) / span
-                misfit += min((r_steer / cfg.branch_steering_curvature_std) ** 2,
+                misfit += min(r_steer * r_steer
+                              / (cfg.branch_steering_curvature_std ** 2 + curvature_var),
                               cfg.branch_curvature_cap)
         return misfit
 

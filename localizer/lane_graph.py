@@ -9,12 +9,17 @@ the same road, into which it may change lane.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import math
+from dataclasses import dataclass, field
 
 import numpy as np
 
+from localizer.map_roughness import lane_roughness
 from localizer.polyline import cumulative_arc_length, remove_duplicate_points
 from localizer.tangent_plane import TangentPlane
+
+EARTH_RADIUS_M = 6_371_008.8
+"""Mean Earth radius [m]: metres enough to tell a lane's jitter (not for positions)."""
 
 
 @dataclass(frozen=True)
@@ -36,6 +41,8 @@ class LaneGraph:
     roads: tuple[str, ...] = ()
     """Per lane: the road (SUMO edge) it belongs to, which names the branch; may be empty
     (each lane is its own road)."""
+    _roughness: dict = field(default_factory=dict, compare=False, repr=False)
+    """(lane, half window) → :meth:`roughness`, worked out once per map."""
 
     def __post_init__(self) -> None:
         n = len(self.lane_ids)
@@ -72,6 +79,24 @@ class LaneGraph:
     def road_of(self, i: int) -> str:
         """The road of lane ``i`` (its own id if the graph names no roads)."""
         return self.roads[i] if self.roads else self.lane_ids[i]
+
+    def roughness(self, i: int, half_window_m: float) -> tuple[float, float]:
+        """The map's own heading [rad] and curvature [1/m] noise on lane ``i``
+        (:func:`~localizer.map_roughness.lane_roughness`, headings as chords over
+        ± ``half_window_m`` [m]), in a local equirectangular frame of the lane: a property of
+        the map alone, worked out the first time it is asked for and kept."""
+        key = (i, half_window_m)
+        found = self._roughness.get(key)
+        if found is None:
+            lat = np.radians(np.asarray(self.lat[i], float))
+            lon = np.radians(np.asarray(self.lon[i], float))
+            xy = remove_duplicate_points(np.column_stack(
+                ((lon - lon[0]) * math.cos(lat[0]) * EARTH_RADIUS_M,
+                 (lat - lat[0]) * EARTH_RADIUS_M)))
+            found = self._roughness[key] = (
+                lane_roughness(xy, cumulative_arc_length(xy), half_window_m)
+                if len(xy) >= 2 else (0.0, 0.0))
+        return found
 
     def index(self, lane_id: str) -> int:
         """The index of lane ``lane_id`` (ValueError if it has none)."""

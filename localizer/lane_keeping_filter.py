@@ -130,11 +130,11 @@ class LaneKeepingFilter:
                   bb + BIAS_PROCESS_VAR_PER_S * dt)
 
     def update(self, ds: float, t: float, e: float, turn_rad: float, junction: bool,
-               noise: LaneKeepingNoise) -> float:
+               noise: LaneKeepingNoise, map_heading_var: float = 0.0) -> float:
         """Observe the lane keeping over ``ds`` [m] at time ``t`` [s], the DR heading ``e``
         [rad] against the path's, which turned ``turn_rad`` [rad] (on a junction lane if
-        ``junction``); the sum of the normalized innovations ν²/S [-] (0 when nothing is
-        observed)."""
+        ``junction``; the map's heading noise there ``map_heading_var`` [rad²]); the sum of the
+        normalized innovations ν²/S [-] (0 when nothing is observed)."""
         if ds <= 0.0:
             return 0.0
         var = noise.lane_keeping_var_m2 * (noise.junction_var_factor if junction else 1.0)
@@ -150,7 +150,9 @@ class LaneKeepingFilter:
                 return nu * nu / (self.p[0] + var)
         nis = self._observe(0, 0.0, var * noise.lane_keeping_length_m / ds)
         if not junction:
-            var = noise.heading_keeping_var_rad2 + noise.turn_lateral_var_m2 * (turn_rad / ds) ** 2
+            bend = turn_rad / max(ds, 1.0)  # [1/m], over at least a metre (a creeping car)
+            var = (noise.heading_keeping_var_rad2 + map_heading_var
+                   + noise.turn_lateral_var_m2 * bend * bend)
             nis += self._observe(1, e, var * HEADING_KEEPING_LENGTH_M / ds)
         return nis
 

@@ -86,10 +86,11 @@ def test_a_lane_change_the_car_does_not_make_ends_its_transition_and_is_charged(
     assert cost > 40.0  # the default prune margin
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=200, deadline=None)
 @given(st.lists(st.tuples(st.floats(0.0, 5.0), st.floats(0.0, 0.5), st.floats(-0.2, 0.2),
                           st.floats(-0.5, 0.5), st.booleans()), min_size=1, max_size=60))
 def test_the_covariance_stays_symmetric_positive_and_the_costs_non_negative(steps) -> None:
+    """Any batches, a creeping car's tiny ones too (their bend must not overflow)."""
     f = started(0.5)
     t = 0.0
     for ds, dt, e, turn, junction in steps:
@@ -99,3 +100,11 @@ def test_the_covariance_stays_symmetric_positive_and_the_costs_non_negative(step
         nn, nd, nb, dd, db, bb = f.p
         eig = np.linalg.eigvalsh(np.array([[nn, nd, nb], [nd, dd, db], [nb, db, bb]]))
         assert eig.min() > -1e-9 * max(1.0, eig.max())
+        assert all(math.isfinite(v) for v in (f.n, f.delta, f.bias, *f.p))
+
+
+def test_a_creeping_batch_with_a_turn_does_not_overflow() -> None:
+    """Found by the property test: a batch of 1e-276 m on a bend."""
+    f = started(0.5)
+    f.predict(9.088238559030747e-276, 0.0, 0.0, 0.5, NOISE)
+    assert f.update(9.088238559030747e-276, 0.0, 0.0, 0.5, False, NOISE) >= 0.0
