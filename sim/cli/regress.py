@@ -61,7 +61,8 @@ def cmd_regress(args: argparse.Namespace) -> int:
                               "file, not overrides")
         profile = args.profile or "paper"
         seeds = list(range(args.seeds or 3))
-        _, means, _ = run_metrics(profile, route_override(route), seeds, args.scenarios_dir)
+        _, means, _ = run_metrics(profile, route_override(route), seeds, args.scenarios_dir,
+                                  baseline_scenarios(route, args.scenarios_dir))
         regress.write_baseline(folder, profile, seeds, means, args.scenarios_dir,
                                package_version("arcloc"), route)
         print(table_ii(means))
@@ -76,7 +77,7 @@ def cmd_regress(args: argparse.Namespace) -> int:
     profile = args.profile or header["profile"]
     seeds = list(range(args.seeds)) if args.seeds else list(header["seeds"])
     _, means, seconds = run_metrics(profile, {**overrides, **route_override(route)}, seeds,
-                                    args.scenarios_dir)
+                                    args.scenarios_dir, header["scenarios"] or None)
     verdicts = regress.compare(means, baseline, tolerances, folder / regress.BASELINE_METRICS,
                                args.accept_better, metrics)
     print(regress.verdict_table(verdicts))
@@ -129,11 +130,26 @@ def route_override(route: str) -> dict[str, Any]:
     return {"localizer.route": route} if route != "known" else {}
 
 
+def baseline_scenarios(route: str, scenarios_dir: Path | None) -> list[str] | None:
+    """The scenarios a new baseline of ``route`` records: the paper's six (None), and for the
+    unknown route :data:`~sim.outputs.regress.ROUTE_UNKNOWN_EXTRA` too where the scenarios
+    folder has them."""
+    from sim.outputs import regress
+    from sim.scenario.loading import discover, resolve
+
+    if route != "unknown":
+        return None
+    present = set(discover(scenarios_dir))
+    extra = [name for name in regress.ROUTE_UNKNOWN_EXTRA if name in present]
+    return [sc.name for sc in resolve(None, scenarios_dir)] + extra if extra else None
+
+
 def run_metrics(profile_name: str, overrides: dict[str, Any], seeds: list[int],
-                scenarios_dir: Path | None
+                scenarios_dir: Path | None, names: list[str] | None = None
                 ) -> tuple[pd.DataFrame, pd.DataFrame, dict[str, float]]:
-    """All runs (one row per scenario × seed), their per-scenario means, and each scenario's
-    wall time over the seeds [s]."""
+    """All runs (one row per scenario × seed) of the scenarios ``names`` (default: the
+    paper's six), their per-scenario means, and each scenario's wall time over the seeds
+    [s]."""
     import time
 
     from sim.loop.closed_loop import run_scenario
@@ -143,7 +159,7 @@ def run_metrics(profile_name: str, overrides: dict[str, Any], seeds: list[int],
     from sim.scenario.sensor_profile import load_profile
 
     profile = load_profile(profile_name, overrides, scenarios_dir)
-    scenarios = resolve(None, scenarios_dir)
+    scenarios = resolve(names, scenarios_dir)
     results, seconds = [], {}
     for sc in scenarios:
         started = time.perf_counter()

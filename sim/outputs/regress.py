@@ -37,6 +37,9 @@ LOWER_IS_BETTER = tuple(f"dr_{m.name}" for m in METRICS if m.paper) + tuple(
 BRANCH_LOWER_IS_BETTER = ("mm_commit_distance_m", "mm_wrong_branch_distance_m")
 BRANCH_HIGHER_IS_BETTER = ("mm_exit_correct", "mm_true_lane_share")
 ROUTE_UNKNOWN_DIR = "route_unknown"  # the unknown-route baseline, a folder of the baseline's
+ROUTE_UNKNOWN_EXTRA = ("motorway_exit/lane_change",)
+"""Scenarios the route-unknown baseline records beside the paper's six (when the scenarios
+folder has them): the lane change inside the outage, which only that matcher follows."""
 
 
 def regress_metrics(route: str = "known") -> tuple[str, ...]:

@@ -96,9 +96,9 @@ def table_traffic(summary: pd.DataFrame) -> str:
 
 
 def _name_width(summary: pd.DataFrame) -> int:
-    """The scenario column's width: 24, or the longest name."""
+    """The scenario column's width: 24, or the longest name and a space."""
     names = [str(v) for v in summary["scenario"]] if "scenario" in summary else []
-    return max([24] + [len(v) for v in names])
+    return max([24] + [len(v) + 1 for v in names])
 
 
 def _nan(v: object) -> bool:

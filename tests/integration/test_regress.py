@@ -113,3 +113,13 @@ def test_summary_markdown_step_summary_and_junit_properties(tmp_path):
     times = [float(c.get("time")) for c in suite.findall("testcase")]
     assert len(times) == 120 and all(t > 0 for t in times)
     assert abs(sum(times) - float(suite.get("time"))) < 0.01 * len(times)
+
+
+def test_the_route_unknown_baseline_holds_the_lane_change_and_catches_losing_it(tmp_path):
+    header = (REPO / "results/baseline/route_unknown/baseline.toml").read_text()
+    assert '"motorway_exit/lane_change"' in header
+    # lane changes priced out of reach: the matcher stays on the old lane
+    proc = regress("--route", "unknown", "--seeds", "1", "--set",
+                   "localizer.lane_change_cost=100000", "--summary", str(tmp_path / "s.md"))
+    assert proc.returncode == 1, proc.stdout + proc.stderr
+    assert "REGRESSION motorway_exit/lane_change mm_exit_correct" in proc.stdout
