@@ -91,7 +91,6 @@ class BranchEstimator:
         self._steer_psi = 0.0
         self._steer_curvature = 0.0
         self._use_steering = config.heading_source != "steering"  # else psi is the steering's
-        self._lane_roughness: dict[int, tuple[float, float]] = {}
         self._dr_distance: list[float] = []
         self._psi0 = math.nan
         self._last_t = math.nan
@@ -187,11 +186,13 @@ class BranchEstimator:
         for h in self.hypotheses:
             turn = wrap_pi(h.heading_at(h.s, half) - h.theta)
             h.theta += turn
+            e = psi - h.theta  # the DR heading against the path's
             lateral = h.lateral
-            lateral.predict(length_m, dt, psi - h.theta, turn, self._noise)
+            lateral.predict(length_m, dt, e, turn, self._noise)
             lane = h.lane
-            heading_var, curvature_var = self._roughness(lane)
-            nis = lateral.update(length_m, t, psi - h.theta, turn, self.graph.is_junction(lane),
+            heading, curvature = self.graph.roughness(lane, half)  # the map's own noise
+            heading_var, curvature_var = heading * heading, curvature * curvature
+            nis = lateral.update(length_m, t, e, turn, self.graph.is_junction(lane),
                                  self._noise, heading_var)
             h.history.append((h.matcher.x, h.matcher.y, h.theta))
             if length_m > 0.0:
@@ -201,15 +202,6 @@ class BranchEstimator:
         margin = self._update_commitment()
         self.branch_log.append((t, d, self.best_lane, self.committed_lane, self.committed_road,
                                 len(self.hypotheses), margin))
-
-    def _roughness(self, lane: int) -> tuple[float, float]:
-        """The map's own heading [rad²] and curvature [1/m²] noise variances on ``lane``
-        (:meth:`LaneGraph.roughness`)."""
-        found = self._lane_roughness.get(lane)
-        if found is None:
-            heading, curvature = self.graph.roughness(lane, 0.5 * self.config.heading_smoothing_m)
-            found = self._lane_roughness[lane] = (heading * heading, curvature * curvature)
-        return found
 
     def _misfit(self, h: Hypothesis, d: float, psi: float, heading_var: float,
                 curvature_var: float) -> float:
