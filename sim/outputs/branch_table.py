@@ -8,6 +8,8 @@ import math
 
 import pandas as pd
 
+from sim.outputs.report import scenario_column_width
+
 COLUMNS = ("scenario", "runs", "exit_correct_pct", "commit_median_m", "commit_max_m",
            "wrong_branch_mean_m", "true_lane_share", "rmse_x_ratio", "rmse_y_ratio",
            "cost_ratio", "hmm_runs", "hmm_exit_correct_pct", "hmm_commit_median_m",
@@ -58,13 +60,14 @@ def peer_columns(peer: pd.DataFrame | None, name: str, known: pd.DataFrame) -> d
 
 def format_branch_table(table: pd.DataFrame) -> str:
     """The table as fixed-width text."""
-    head = (f"{'scenario':<24} {'runs':>4} {'exit%':>6} {'commit':>7} {'max':>6} "
+    n = scenario_column_width(table)
+    head = (f"{'scenario':<{n}} {'runs':>4} {'exit%':>6} {'commit':>7} {'max':>6} "
             f"{'wrong':>6} {'lane%':>6} {'RMSE X':>7} {'RMSE Y':>7} {'cost':>6} | "
             f"{'hmm n':>5} {'exit%':>6} {'commit':>7} {'wrong':>6} {'RMSE X':>7} {'cost':>7}")
     lines = [head, "-" * len(head)]
     for r in table.itertuples(index=False):
         lines.append(
-            f"{r.scenario:<24} {r.runs:>4d} {r.exit_correct_pct:>6.1f} {r.commit_median_m:>7.2f} "
+            f"{r.scenario:<{n}} {r.runs:>4d} {r.exit_correct_pct:>6.1f} {r.commit_median_m:>7.2f} "
             f"{r.commit_max_m:>6.2f} {r.wrong_branch_mean_m:>6.2f} "
             f"{100 * r.true_lane_share:>6.1f} {r.rmse_x_ratio:>7.3f} {r.rmse_y_ratio:>7.3f} "
             f"{r.cost_ratio:>6.2f} | {r.hmm_runs:>5d} {r.hmm_exit_correct_pct:>6.1f} "

@@ -25,7 +25,7 @@ def _improvement(dr: float, value: float, width: int) -> str:
 def table_ii(summary: pd.DataFrame) -> str:
     """Our RMSE X/Y for DR and MM with % improvement, the paper's values beside them, then
     along-/cross-track RMSE, max and final error of the matched estimate."""
-    n = _name_width(summary)
+    n = scenario_column_width(summary)
     head = (f"{'id':>2} {'scenario':<{n}}|{'DR X':>7} {'MM X':>7} {'impr%':>7} "
             f"{'DR Y':>7} {'MM Y':>7} {'impr%':>7} |{'paper':>6}{'DR X':>7} {'MM X':>7} "
             f"{'DR Y':>7} {'MM Y':>7} |{'MM along':>9} {'cross':>6} {'max':>6} {'final':>6}")
@@ -57,7 +57,7 @@ def table_localizers(summary: pd.DataFrame, localizers: Sequence[str]) -> str:
         ("mm" if n == "arc_length" else n, n) for n in localizers]
     columns = [(m, _WIDTH.get(m.name, 6)) for m in METRICS if m.headline]
     width = sum(w + 1 for _, w in columns)
-    n = _name_width(summary)
+    n = scenario_column_width(summary)
     head1 = f"{'':>2} {'':<{n}}" + "".join(f"|{label[:width - 1]:^{width}}"
                                          for _, label in groups) + f"|{'paper':^31}"
     head2 = f"{'id':>2} {'scenario':<{n}}" + "".join(
@@ -81,7 +81,7 @@ def table_localizers(summary: pd.DataFrame, localizers: Sequence[str]) -> str:
 def table_traffic(summary: pd.DataFrame) -> str:
     """The drive in traffic, per scenario: time stopped and stops inside the outage, and the
     vehicles in the net (max, mean); scenarios without traffic show 0 stops and no vehicles."""
-    n = _name_width(summary) + 4
+    n = scenario_column_width(summary) + 4
     head = (f"{'scenario':<{n}}|{'stopped s':>10} {'stops':>6} |{'vehicles max':>13} "
             f"{'mean':>6}")
     lines = ["The drive over the GPS outage (stopped: v < 0.1 m/s)", head, "-" * len(head)]
@@ -95,7 +95,7 @@ def table_traffic(summary: pd.DataFrame) -> str:
     return "\n".join(lines)
 
 
-def _name_width(summary: pd.DataFrame) -> int:
+def scenario_column_width(summary: pd.DataFrame) -> int:
     """The scenario column's width: 24, or the longest name and a space."""
     names = [str(v) for v in summary["scenario"]] if "scenario" in summary else []
     return max([24] + [len(v) + 1 for v in names])
